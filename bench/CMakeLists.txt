@@ -1,0 +1,8 @@
+# Benchmarks: each prints its figures; none runs under ctest.
+file(GLOB dihedra_bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${dihedra_bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE dihedra::apps dihedra::format fmt::fmt)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endforeach()

@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// Combinatorics of a tetrahedral mesh: faces, edges, edge wheels, boundary, and checks.
+#pragma once
+#include <dihedra/core/tet_mesh.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace dihedra::angles {
+
+/// A face shared by two tets: tet[s] sees it as its local face local_face[s] (the face
+/// opposite local vertex local_face[s]); apex[s] = T(tet[s], local_face[s]).
+struct InteriorFace {
+  std::array<int, 2> tet{};
+  std::array<int, 2> local_face{};
+  std::array<int, 3> vertices{};  ///< the shared global vertex ids, as tet[0] lists them (outward from tet[0])
+};
+
+/// One angle of the wheel around an edge: tet and column of the angle array.
+struct WheelEntry { int tet = 0; int column = 0; };
+
+/// Topological summary, as reported by mesh2angles and angles-edit info.
+struct TopologyReport {
+  int n_vertices = 0, n_tets = 0, n_faces = 0, n_edges = 0;
+  int n_interior_faces = 0, n_boundary_faces = 0;
+  int n_interior_edges = 0, n_boundary_edges = 0;
+  int n_boundary_vertices = 0, n_isolated_vertices = 0;
+  int n_components = 0;            ///< connected components of tets (through faces)
+  int n_boundary_components = 0;   ///< connected components of the boundary surface
+  int boundary_euler = 0;          ///< V - E + F of the boundary surface
+  int genus = 0;                   ///< boundary genus when the boundary is one closed surface
+  bool manifold = true;            ///< faces in <= 2 tets, boundary edges/vertices manifold
+  bool consistently_oriented = true;
+  bool ball = false;               ///< manifold, connected, one boundary component, euler 2
+  std::vector<std::string> problems; ///< human-readable reasons when !manifold or !ball
+};
+
+struct Topology {
+  int n_vertices = 0;
+  int n_tets = 0;
+  std::vector<InteriorFace> interior_faces;
+  std::vector<std::pair<int, int>> boundary_faces;  ///< (tet, local face), outward
+  std::vector<std::array<int, 2>> edges;            ///< (a, b), a < b, sorted
+  /// Edge id of the angle in (tet, column): #T x 6.
+  Eigen::Matrix<int, Eigen::Dynamic, 6, Eigen::RowMajor> edge_of_angle;
+  /// Wheel of edge e: wheel[wheel_offsets[e] .. wheel_offsets[e+1]), ordered so consecutive
+  /// tets share a face; for a boundary edge the wheel starts and ends at boundary faces.
+  std::vector<int> wheel_offsets;
+  std::vector<WheelEntry> wheel;
+  std::vector<char> edge_on_boundary;    ///< per edge
+  std::vector<char> vertex_on_boundary;  ///< per vertex
+  /// Neighbour across local face f of tet t (-1 on the boundary): #T x 4.
+  Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> neighbor;
+  TopologyReport report;
+
+  int n_edges() const { return static_cast<int>(edges.size()); }
+  /// Edge id of (a, b) in either order, or -1.
+  int find_edge(int a, int b) const;
+};
+
+/// Build the topology. @throw dihedra::InvalidInput when a tet repeats a vertex, an id is out
+/// of range, or a face is shared by more than two tets (named in the message). Other defects
+/// (non-manifold boundary, several components, genus) are reported, not thrown.
+[[nodiscard]] Topology build_topology(const TetIndices& T, int n_vertices);
+
+} // namespace dihedra::angles

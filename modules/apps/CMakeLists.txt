@@ -1,0 +1,3 @@
+dihedra_add_module(apps
+  SOURCES src/apps.cpp
+  DEPS dihedra::reconstruct)

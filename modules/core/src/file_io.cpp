@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include <dihedra/core/errors.hpp>
+#include <dihedra/core/file_io.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+namespace dihedra {
+
+namespace {
+bool names_std_stream(const std::string& path) { return path.empty() || path == "-"; }
+std::string os_reason() { return std::strerror(errno); }
+} // namespace
+
+InputFile::InputFile(const std::string& path) {
+  if (names_std_stream(path)) {
+    name_ = "<stdin>";
+    is_stdin_ = true;
+    return;
+  }
+  name_ = path;
+  auto file = std::make_unique<std::ifstream>(path, std::ios::binary);
+  if (!*file) throw IoError(path + ": cannot open for reading: " + os_reason());
+  owned_ = std::move(file);
+}
+
+InputFile::~InputFile() = default;
+
+std::istream& InputFile::stream() { return owned_ ? *owned_ : std::cin; }
+
+OutputFile::OutputFile(const std::string& path, bool binary) {
+  if (names_std_stream(path)) {
+    name_ = "<stdout>";
+    is_stdout_ = true;
+    if (binary && isatty(STDOUT_FILENO))
+      throw InvalidInput("refusing to write binary data to a terminal; name an output file with -o or redirect stdout");
+    return;
+  }
+  name_ = path_ = path;
+  temp_path_ = path + ".tmp." + std::to_string(getpid());
+  auto file = std::make_unique<std::ofstream>(temp_path_, std::ios::binary | std::ios::trunc);
+  if (!*file) throw IoError(path + ": cannot open for writing: " + os_reason());
+  owned_ = std::move(file);
+}
+
+OutputFile::~OutputFile() {
+  if (!committed_ && owned_) {
+    owned_.reset();
+    std::remove(temp_path_.c_str());
+  }
+}
+
+std::ostream& OutputFile::stream() { return owned_ ? *owned_ : std::cout; }
+
+void OutputFile::commit() {
+  std::ostream& out = stream();
+  out.flush();
+  if (!out) throw IoError(name_ + ": write failed: " + os_reason());
+  if (owned_) {
+    auto* file = static_cast<std::ofstream*>(owned_.get());
+    file->close();
+    if (file->fail()) throw IoError(name_ + ": write failed: " + os_reason());
+    if (std::rename(temp_path_.c_str(), path_.c_str()) != 0)
+      throw IoError(name_ + ": cannot move the finished file into place: " + os_reason());
+  }
+  committed_ = true;
+}
+
+std::string extension_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+} // namespace dihedra

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include <dihedra/core/local_edges.hpp>
+#include <dihedra/core/tet_mesh.hpp>
+
+#include <algorithm>
+#include <array>
+
+namespace dihedra {
+
+TriIndices boundary_faces(const TetIndices& T, std::vector<std::pair<int, int>>* face_of_tet) {
+  // Sort every face by its sorted vertex triple; a triple seen once is on the boundary.
+  struct Key { std::array<int, 3> v; int tet, face; };
+  std::vector<Key> keys;
+  keys.reserve(static_cast<size_t>(T.rows()) * 4);
+  for (int t = 0; t < T.rows(); ++t)
+    for (int f = 0; f < 4; ++f) {
+      std::array<int, 3> v{T(t, kFaceVertices[f][0]), T(t, kFaceVertices[f][1]), T(t, kFaceVertices[f][2])};
+      std::sort(v.begin(), v.end());
+      keys.push_back({v, t, f});
+    }
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    return a.v != b.v ? a.v < b.v : (a.tet != b.tet ? a.tet < b.tet : a.face < b.face);
+  });
+  std::vector<std::pair<int, int>> found;
+  for (size_t i = 0; i < keys.size();) {
+    size_t j = i + 1;
+    while (j < keys.size() && keys[j].v == keys[i].v) ++j;
+    if (j - i == 1) found.emplace_back(keys[i].tet, keys[i].face);
+    i = j;
+  }
+  std::sort(found.begin(), found.end());
+  TriIndices F(static_cast<Eigen::Index>(found.size()), 3);
+  for (size_t k = 0; k < found.size(); ++k)
+    for (int c = 0; c < 3; ++c) F(static_cast<Eigen::Index>(k), c) = T(found[k].first, kFaceVertices[found[k].second][c]);
+  if (face_of_tet) *face_of_tet = std::move(found);
+  return F;
+}
+
+double signed_volume(const Positions& V, const Eigen::Vector4i& tet) {
+  const Eigen::Vector3d a = V.row(tet[0]), b = V.row(tet[1]), c = V.row(tet[2]), d = V.row(tet[3]);
+  return (b - a).cross(c - a).dot(d - a) / 6.0;
+}
+
+} // namespace dihedra

@@ -1,0 +1,3 @@
+dihedra_add_module(flatten
+  SOURCES src/flatten.cpp
+  DEPS dihedra::angles)

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian packages dihedra needs; does nothing when they are all present.
+# Usage: scripts/setup.sh        (run as root, or with sudo available)
+set -euo pipefail
+packages=(
+  g++ cmake make pkg-config
+  libeigen3-dev libsuitesparse-dev libmetis-dev
+  libtet1.5-dev tetgen
+  libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libcli11-dev libfmt-dev doctest-dev zlib1g-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present" >&2
+  exit 0
+fi
+echo "setup: installing ${missing[*]}" >&2
+sudo_cmd=()
+[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "setup: done" >&2

@@ -1,0 +1,12 @@
+add_library(dihedra_test_main STATIC main.cpp support/test_support.cpp)
+target_include_directories(dihedra_test_main PUBLIC ${DOCTEST_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(dihedra_test_main PUBLIC dihedra::core)
+target_compile_definitions(dihedra_test_main PUBLIC DOCTEST_CONFIG_NO_COMPARISON_WARNING_SUPPRESSION)
+
+# Each folder below owns its CMakeLists.txt (unit/<module>, format, pipeline, dataset).
+file(GLOB dihedra_test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${dihedra_test_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,143 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+#include "test_support.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace dihedra::test {
+
+std::optional<std::string> shared_data() {
+  const char* env = std::getenv("DIHEDRA_SHARED_DATA");
+  if (!env || !*env || !fs::is_directory(env)) return std::nullopt;
+  return std::string(env);
+}
+
+std::string tool_dir() {
+  const char* env = std::getenv("DIHEDRA_BIN");
+  return env ? env : "bin";
+}
+
+namespace {
+struct TempRoot {
+  fs::path path;
+  TempRoot() {
+    std::string pattern = (fs::temp_directory_path() / "dihedra-test-XXXXXX").string();
+    if (mkdtemp(pattern.data())) path = pattern;
+  }
+  ~TempRoot() { std::error_code ec; fs::remove_all(path, ec); }
+};
+} // namespace
+
+std::string temp_dir() {
+  static TempRoot root;
+  static int counter = 0;
+  fs::path dir = root.path / std::to_string(counter++);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+std::vector<std::string> shared_tet_meshes() {
+  std::vector<std::string> paths;
+  const auto root = shared_data();
+  if (!root) return paths;
+  for (const char* sub : {"tet", "surface", "polycube"}) {
+    const fs::path dir = fs::path(*root) / sub;
+    if (!fs::is_directory(dir)) continue;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      const std::string ext = entry.path().extension().string();
+      const bool tet_file = ext == ".msh" || ext == ".node" ||
+                            (ext == ".mesh" && (std::string(sub) != "surface" || name.find("_tetgen_") != std::string::npos));
+      if (tet_file) paths.push_back(entry.path().string());
+    }
+  }
+  std::sort(paths.begin(), paths.end());
+  return paths;
+}
+
+TetMesh cube_mesh(int n, double jitter, unsigned seed) {
+  TetMesh mesh;
+  const int m = n + 1;
+  auto id = [m](int i, int j, int k) { return (k * m + j) * m + i; };
+  mesh.V.resize(m * m * m, 3);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  const double h = 1.0 / n;
+  for (int k = 0; k < m; ++k)
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) {
+        Eigen::Vector3d p(i * h, j * h, k * h);
+        const bool interior = i > 0 && j > 0 && k > 0 && i < n && j < n && k < n;
+        if (interior && jitter > 0) p += jitter * h * Eigen::Vector3d(uni(rng), uni(rng), uni(rng));
+        mesh.V.row(id(i, j, k)) = p;
+      }
+  // Kuhn subdivision: one tet per permutation of the axes, a path from corner 000 to 111.
+  const std::array<std::array<int, 3>, 6> perms{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  mesh.T.resize(n * n * n * 6, 4);
+  int t = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (const auto& p : perms) {
+          std::array<int, 3> c{i, j, k};
+          Eigen::Vector4i tet;
+          tet[0] = id(c[0], c[1], c[2]);
+          for (int s = 0; s < 3; ++s) {
+            ++c[p[s]];
+            tet[s + 1] = id(c[0], c[1], c[2]);
+          }
+          if (signed_volume(mesh.V, tet) < 0) std::swap(tet[2], tet[3]);
+          mesh.T.row(t++) = tet.transpose();
+        }
+  return mesh;
+}
+
+TetMesh ball_mesh(int n) {
+  TetMesh mesh = cube_mesh(n);
+  for (int v = 0; v < mesh.V.rows(); ++v) {
+    const Eigen::Vector3d p = 2.0 * mesh.V.row(v).transpose() - Eigen::Vector3d::Ones();
+    const double r2 = p.norm();
+    const double scale = r2 > 0 ? p.cwiseAbs().maxCoeff() / r2 : 1.0;
+    mesh.V.row(v) = (scale * p).transpose();
+  }
+  return mesh;
+}
+
+TetMesh random_tet(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  TetMesh mesh;
+  mesh.T.resize(1, 4);
+  mesh.T << 0, 1, 2, 3;
+  for (;;) {
+    mesh.V.resize(4, 3);
+    for (int i = 0; i < 4; ++i) mesh.V.row(i) = Eigen::RowVector3d(uni(rng), uni(rng), uni(rng));
+    double vol = signed_volume(mesh.V, mesh.T.row(0).transpose());
+    if (vol < 0) {
+      mesh.V.row(0).swap(mesh.V.row(1));
+      vol = -vol;
+    }
+    if (vol > 0.05) return mesh;
+  }
+}
+
+int run_command(const std::string& command, std::string* output) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return -1;
+  std::string text;
+  std::array<char, 4096> buffer{};
+  size_t got;
+  while ((got = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) text.append(buffer.data(), got);
+  const int status = pclose(pipe);
+  if (output) *output = text;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+} // namespace dihedra::test

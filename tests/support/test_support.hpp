@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: AGPL-3.0-or-later
+// Helpers shared by the tests: generated meshes and the location of the real data.
+#pragma once
+#include <dihedra/core/tet_mesh.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dihedra::test {
+
+/// ../shared/data when it exists (DIHEDRA_SHARED_DATA), else nullopt. Tests that need it
+/// call this and, when absent, MESSAGE that they are skipped.
+std::optional<std::string> shared_data();
+/// Folder of the built tools (DIHEDRA_BIN).
+std::string tool_dir();
+/// A fresh empty temporary folder, removed at exit.
+std::string temp_dir();
+
+/// Every valid tet mesh of ../shared/data (tet/, surface/, polycube/ and the tangled rest
+/// meshes are excluded: those are not positively oriented), as paths.
+std::vector<std::string> shared_tet_meshes();
+
+/// n x n x n grid of cubes, each split into 6 tets (Kuhn/Freudenthal), positively oriented,
+/// in [0,1]^3; `jitter` moves interior vertices by up to jitter * cell size (seeded).
+TetMesh cube_mesh(int n, double jitter = 0.0, unsigned seed = 1);
+/// The cube mesh mapped onto a ball (radius 1) by a radial map; positively oriented.
+TetMesh ball_mesh(int n);
+/// A random positively oriented tet with vertices in [-1,1]^3 and volume bounded away from 0.
+TetMesh random_tet(unsigned seed);
+
+/// Run a shell command, return its exit code; stdout/stderr captured to `output` if given.
+int run_command(const std::string& command, std::string* output = nullptr);
+
+} // namespace dihedra::test
