@@ -1,2 +1,96 @@
 // SPDX-License-Identifier: AGPL-3.0-or-later
-// To be written.
+// Format dispatch by extension, and the checks every writer shares.
+#include "mesh_formats.hpp"
+#include "scanner.hpp"
+
+#include <dihedra/core/file_io.hpp>
+
+#include <istream>
+
+namespace dihedra::format {
+
+TetFormat tet_format_of(const std::string& path) {
+  const std::string ext = extension_of(path);
+  if (ext == ".mesh") return TetFormat::medit;
+  if (ext == ".msh") return TetFormat::gmsh;
+  if (ext == ".vtk") return TetFormat::vtk;
+  if (ext == ".node" || ext == ".ele") return TetFormat::tetgen;
+  throw InvalidInput(path + ": unknown tet mesh extension '" + ext +
+                     "' (expected .mesh, .msh, .vtk, .node or .ele)");
+}
+
+bool is_surface_path(const std::string& path) {
+  const std::string ext = extension_of(path);
+  return ext == ".obj" || ext == ".off" || ext == ".stl";
+}
+
+TetMesh read_tet_mesh(const std::string& path) {
+  const TetFormat format = tet_format_of(path);
+  if (format == TetFormat::tetgen) return detail::read_tetgen(path);
+  InputFile file(path);
+  return read_tet_mesh(file.stream(), format, file.display_name());
+}
+
+TetMesh read_tet_mesh(std::istream& in, TetFormat format, const std::string& name) {
+  const std::string data = detail::slurp(in, name);
+  switch (format) {
+    case TetFormat::medit: return detail::read_medit(data, name);
+    case TetFormat::gmsh: return detail::read_gmsh(data, name);
+    case TetFormat::vtk: return detail::read_vtk(data, name);
+    case TetFormat::tetgen: break;
+  }
+  throw InvalidInput(name + ": TetGen meshes are two files (.node and .ele); read them by path");
+}
+
+void write_tet_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions& options) {
+  if (extension_of(path) == ".glb") {
+    detail::check_writable(mesh, path);
+    TriangleMesh surface;
+    surface.V = mesh.V;
+    surface.F = boundary_faces(mesh.T);
+    write_glb(path, surface);
+    return;
+  }
+  const TetFormat format = tet_format_of(path);
+  detail::check_writable(mesh, path);
+  if (format == TetFormat::tetgen) return detail::write_tetgen(path, mesh);
+  OutputFile out(path, format == TetFormat::gmsh && options.gmsh_binary);
+  write_tet_mesh(out.stream(), mesh, format, options);
+  out.commit();
+}
+
+void write_tet_mesh(std::ostream& out, const TetMesh& mesh, TetFormat format, const WriteOptions& options) {
+  detail::check_writable(mesh, "output");
+  switch (format) {
+    case TetFormat::medit: return detail::write_medit(out, mesh);
+    case TetFormat::gmsh: return detail::write_gmsh(out, mesh, options);
+    case TetFormat::vtk: return detail::write_vtk(out, mesh);
+    case TetFormat::tetgen: break;
+  }
+  throw InvalidInput("TetGen meshes are two files (.node and .ele); write them by path");
+}
+
+namespace detail {
+
+namespace {
+template <class Indices>
+void check_indices(const Indices& X, Eigen::Index n, const char* what, const std::string& target) {
+  for (Eigen::Index r = 0; r < X.rows(); ++r)
+    for (Eigen::Index c = 0; c < X.cols(); ++c)
+      if (X(r, c) < 0 || X(r, c) >= n)
+        throw InvalidInput(fmt::format("cannot write {}: {} {} uses vertex {} but there are {} vertices", target,
+                                       what, r, X(r, c), n));
+}
+} // namespace
+
+void check_writable(const TetMesh& mesh, const std::string& target) {
+  if (!mesh.V.allFinite()) throw InvalidInput("cannot write " + target + ": non-finite vertex coordinates");
+  check_indices(mesh.T, mesh.V.rows(), "tetrahedron", target);
+  check_indices(mesh.F, mesh.V.rows(), "triangle", target);
+  if (!mesh.face_refs.empty() && mesh.face_refs.size() != static_cast<size_t>(mesh.F.rows()))
+    throw InvalidInput(fmt::format("cannot write {}: {} face refs for {} triangles", target, mesh.face_refs.size(),
+                                   mesh.F.rows()));
+}
+
+} // namespace detail
+} // namespace dihedra::format
