@@ -4,8 +4,10 @@
 #pragma once
 #include <dihedra/core/tet_mesh.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,7 +28,8 @@ struct FaceLabel { int a = 0, b = 0, c = 0; int label = 0; };
 /// A chunk this version does not interpret, carried through unchanged.
 struct RawChunk { std::string tag; std::vector<std::uint8_t> payload; };
 
-/// Everything one .daf field holds. Required: n_vertices, tets, angles.
+/// Everything one .daf field holds. Required: n_vertices, tets, angles. A std::optional or an
+/// empty list means the chunk is absent (the writer omits it).
 struct AngleField {
   std::uint64_t n_vertices = 0;
   TetIndices tets;                      ///< #T x 4 (chunk TETS)
@@ -37,24 +40,43 @@ struct AngleField {
   std::optional<double> theta_bound;    ///< lower bound theta_b of every angle (chunk BNDS)
   std::vector<FixedVertex> fixed_vertices; ///< chunk FIXV
   std::vector<FaceLabel> face_labels;   ///< chunk PLAB
-  std::vector<std::string> provenance;  ///< one line per stage (chunk hist)
+  std::vector<std::string> provenance;  ///< one line per stage, no '\n' inside (chunk hist)
   std::vector<RawChunk> unknown_chunks; ///< ancillary chunks of later minor versions
 };
 
-/// Read one field from `in`. `name` is used in error messages (file name or "<stdin>").
-/// Checks magic, major version, chunk checksums, sizes against counts, ids < n_vertices and
-/// finite angles in [0, pi]. @throw dihedra::FormatError with name, byte offset and problem.
+/// Read one field from `in`, up to and including its END chunk (never seeks, never reads
+/// past END, so fields can follow each other in one pipe). `name` is used in error messages
+/// (file name or "<stdin>"). Checks everything ANGLEFIELD.md "Invariants" says readers MUST:
+/// magic, major version, flags, chunk CRCs and pads, sizes against counts (before allocating),
+/// duplicate/unknown critical/missing chunks, ids < n_vertices, finite angles in [0, pi], ...
+/// Unknown ancillary chunks land in `unknown_chunks`.
+/// @throw dihedra::FormatError "NAME: byte OFFSET: problem"; OFFSET is the stream position
+///        (tellg) when the stream can tell it, else counted from the start of this field.
 [[nodiscard]] AngleField read_angle_field(std::istream& in, const std::string& name);
-/// Read one field from a path ("-" = stdin).
+/// Read the first field of a path ("-" = stdin). @throw dihedra::IoError if it cannot be opened.
 [[nodiscard]] AngleField read_angle_field(const std::string& path);
 
-/// Write `field` to `out`. @throw dihedra::IoError when a write fails,
+/// True when `in` holds at least one more byte (after a field: another field follows).
+[[nodiscard]] bool has_another_field(std::istream& in);
+
+/// Write `field` to `out` as version kAngleFieldMajor.kAngleFieldMinor: chunks TETS, ANGL,
+/// then the present optional ones (empty lists are not written), then unknown_chunks
+/// unchanged, then END. Deterministic: equal fields give equal bytes.
+/// @throw dihedra::IoError when a write fails,
 /// dihedra::InvalidInput when the field breaks an invariant (shapes, ids, non-finite values).
 void write_angle_field(std::ostream& out, const AngleField& field, const std::string& name);
 /// Write to a path ("-" = stdout) through a temporary file renamed when complete.
 void write_angle_field(const std::string& path, const AngleField& field);
 
-/// Check the invariants of `field` without writing (used by both reader and writer).
+/// Check the invariants of `field` without writing (the rules the reader applies to a file,
+/// applied to memory). @throw dihedra::InvalidInput "NAME: problem" naming the record.
 void validate(const AngleField& field, const std::string& name);
+
+/// Annotated hexdump of the field(s) in `bytes`: one line per value (offset, bytes, meaning),
+/// the text of formats/examples/one_tet.hexdump.txt. A diagnostic (angles-info): it does not
+/// throw, verifies CRCs in its annotations and stops at the first structural problem with a
+/// "!! ..." line. `max_records` limits the records shown per chunk.
+[[nodiscard]] std::string hexdump_angle_field(const std::vector<std::uint8_t>& bytes,
+                                              std::size_t max_records = std::numeric_limits<std::size_t>::max());
 
 } // namespace dihedra::format
