@@ -1,4 +1,4 @@
-# SPDX-License-Identifier: AGPL-3.0-or-later
+# SPDX-License-Identifier: GPL-3.0-or-later
 cmake_minimum_required(VERSION 3.20)
 project(dihedra VERSION 0.1.0 LANGUAGES CXX)
 
@@ -37,6 +37,12 @@ add_subdirectory(modules/reconstruct)
 add_subdirectory(modules/apps)
 if(DIHEDRA_BUILD_TOOLS)
   add_subdirectory(tools)
+endif()
+if(DIHEDRA_BUILD_TESTS OR DIHEDRA_BUILD_BENCH)
+  # Generated meshes and data lookup, shared by tests and benchmarks.
+  add_library(dihedra_test_support STATIC tests/support/test_support.cpp)
+  target_include_directories(dihedra_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
+  target_link_libraries(dihedra_test_support PUBLIC dihedra::core)
 endif()
 if(DIHEDRA_BUILD_TESTS)
   enable_testing()

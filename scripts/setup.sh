@@ -3,7 +3,7 @@
 # Usage: scripts/setup.sh        (run as root, or with sudo available)
 set -euo pipefail
 packages=(
-  g++ cmake make pkg-config
+  g++ cmake make ninja-build pkg-config
   libeigen3-dev libsuitesparse-dev libmetis-dev
   libtet1.5-dev tetgen
   libtinygltf-dev nlohmann-json3-dev libstb-dev

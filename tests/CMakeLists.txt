@@ -1,6 +1,6 @@
-add_library(dihedra_test_main STATIC main.cpp support/test_support.cpp)
-target_include_directories(dihedra_test_main PUBLIC ${DOCTEST_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(dihedra_test_main PUBLIC dihedra::core)
+add_library(dihedra_test_main STATIC main.cpp)
+target_include_directories(dihedra_test_main PUBLIC ${DOCTEST_INCLUDE_DIR})
+target_link_libraries(dihedra_test_main PUBLIC dihedra_test_support)
 target_compile_definitions(dihedra_test_main PUBLIC DOCTEST_CONFIG_NO_COMPARISON_WARNING_SUPPRESSION)
 
 # Each folder below owns its CMakeLists.txt (unit/<module>, format, pipeline, dataset).

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Reader, writer and invariant check of the .daf angle field; the bytes are defined by
 // formats/ANGLEFIELD.md (layout constants in daf_layout.hpp, rules in daf_rules.hpp).
 #include "daf_hexdump.hpp"

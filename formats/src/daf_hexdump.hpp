@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Annotated hexdump of .daf bytes: one line per field or value (offset, up to 16 bytes,
 // meaning). It produces formats/examples/one_tet.hexdump.txt and the spec's example, so
 // the text a reader sees in the spec is what the code does. Diagnostic: never throws,

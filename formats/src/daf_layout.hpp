@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The byte layout of a .daf field (formats/ANGLEFIELD.md): magic, header, chunk framing,
 // record sizes and limits. Every number of the spec's tables lives here once.
 #pragma once

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The invariants of an angle field (formats/ANGLEFIELD.md, section "Invariants"), one function
 // per chunk. validate() turns a Problem into InvalidInput; the reader turns it into a
 // FormatError at byte (payload start + Problem::byte). One rule, two callers.

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Binary glTF 2.0 (.glb) of a triangle surface, for viewing. Every triangle gets its own three
 // vertices so that the normal (and colour) stays flat per face; no index buffer is needed.
 // Positions are float with min/max (the glTF 2.0 spec requires them on POSITION, and viewers

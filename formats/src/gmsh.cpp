@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Gmsh .msh, versions 2.2 and 4.1, ASCII and binary (Gmsh reference manual, "MSH file
 // format"). Tetrahedra (element type 4) go to T, triangles (type 2) to F with a reference:
 // the physical tag (2.2: first element tag; 4.1: first physical tag of the surface entity in

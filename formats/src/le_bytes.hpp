@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Explicit little-endian encoding of the .daf field types (u16/u32/u64/f64) and the zlib
 // crc32 of the chunk framing. Shifts define the byte order on any host; bulk f64 arrays are
 // copied in one call only where the host order already is the file order.

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Medit .mesh (ASCII, INRIA libMeshb keywords): Vertices, Triangles and Tetrahedra are read,
 // every other counted section (Edges, Corners, Ridges, Normals, ...) is skipped. Indices in the
 // file are 1-based. One record per line, as every Medit writer emits.

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Private to formats/: the per-format readers and writers behind mesh_io.hpp, and the small
 // output helpers they share. Readers take the whole file as a buffer plus its display name.
 #pragma once

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Format dispatch by extension, and the checks every writer shares.
 #include "mesh_formats.hpp"
 #include "scanner.hpp"

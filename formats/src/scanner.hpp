@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Private to formats/: one cursor over a whole file held in memory, shared by every mesh and
 // surface reader. It hands out lines, blank-separated tokens or little-endian binary items,
 // and every error it raises names the file and the line (text) or byte offset (binary).

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Triangle surfaces: Wavefront .obj, Geomview .off, .stl (ASCII and binary). Polygons are
 // fan-split (v0, vi, vi+1). OBJ groups (g/o) become per-triangle labels, numbered in the order
 // in which their first face appears. STL repeats vertices per facet; identical positions are

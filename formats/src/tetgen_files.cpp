@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // TetGen .node / .ele (/ .face) files (TetGen 1.5 manual, section 5.2). Numbering starts at
 // the first node's number (0 or 1) and applies to all three files; attributes, region
 // attributes and boundary markers of nodes are skipped. The optional .face file supplies F,

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Legacy VTK (the "simple legacy format" of the VTK file formats guide), ASCII
 // UNSTRUCTURED_GRID. Cells of type 10 (VTK_TETRA) go to T, type 5 (VTK_TRIANGLE) to F; other
 // cells are ignored. CELLS may use the classic "n i0 .. in-1" layout or the VTK 5.1

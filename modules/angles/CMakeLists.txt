@@ -1,5 +1,5 @@
 dihedra_add_module(angles
-  SOURCES src/topology.cpp src/dihedral.cpp src/constraints.cpp
+  SOURCES src/topology.cpp src/dihedral.cpp src/constraints.cpp src/summary.cpp
   DEPS dihedra::core dihedra::format)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(dihedra_angles PUBLIC OpenMP::OpenMP_CXX)

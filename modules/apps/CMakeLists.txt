@@ -1,3 +1,3 @@
 dihedra_add_module(apps
-  SOURCES src/apps.cpp
+  SOURCES src/edit.cpp src/optimize.cpp
   DEPS dihedra::reconstruct)

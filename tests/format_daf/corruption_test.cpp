@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Damage anywhere is caught: truncation at every byte, every single-byte flip, random
 // mutations and random chunk soups. The reader must throw FormatError (never crash, never
 // another exception), or return a field that passes validate() and round-trips.

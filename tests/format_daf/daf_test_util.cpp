@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include "daf_test_util.hpp"
 
 #include <dihedra/core/errors.hpp>

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Helpers of the .daf tests: sample fields, byte-level encoding written from the spec
 // (independent of src/angle_field.cpp), equality bit for bit, error capture.
 #pragma once

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The spec and its example are tested, not trusted: formats/examples/one_tet.daf is what the
 // writer produces byte for byte, its annotated hexdump is what hexdump_angle_field prints,
 // ANGLEFIELD.md quotes that hexdump verbatim, and the spec's local edge order table is

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Every rejection rule of ANGLEFIELD.md "Invariants": each hand-built stream breaks exactly
 // one rule (CRCs are correct unless the CRC is the point), and the FormatError names the
 // file, the byte and the problem.

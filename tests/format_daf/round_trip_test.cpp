@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Round trips: every chunk bit for bit, any chunk order, streams of several fields, pipes
 // that cannot seek, the path overloads and a million tets.
 #include "daf_test_util.hpp"

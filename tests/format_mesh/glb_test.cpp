@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The .glb writer, checked by parsing its output with tinygltf (whose implementation lives in
 // formats/src/gltf.cpp; the same configuration macros keep the declarations identical).
 #include "mesh_test_util.hpp"

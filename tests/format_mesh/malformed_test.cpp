@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Broken files: every reader answers with a FormatError naming the file and a line or byte
 // offset, and never crashes or hangs (random corruptions included).
 #include "mesh_test_util.hpp"

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Helpers shared by the format_mesh tests.
 #pragma once
 #include "test_support.hpp"

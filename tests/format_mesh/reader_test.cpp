@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Readers on hand-written files in the shapes other programs write: Gmsh entities, sparse node
 // tags, parametric nodes, skipped element types and sections; VTK 5.1 layout; Medit sections
 // we skip; TetGen attributes; OBJ groups and index forms; OFF header variants; STL merging.

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Every writable tet format gives back what was written, bit for bit.
 #include "mesh_test_util.hpp"
 

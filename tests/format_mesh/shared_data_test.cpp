@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The real meshes of ../shared/data: counts as the data README states them, indices in range,
 // and a write + read back through our own formats that changes nothing.
 #include "mesh_test_util.hpp"

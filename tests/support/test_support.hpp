@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Helpers shared by the tests: generated meshes and the location of the real data.
 #pragma once
 #include <dihedra/core/tet_mesh.hpp>
@@ -22,7 +22,9 @@ std::string temp_dir();
 std::vector<std::string> shared_tet_meshes();
 
 /// n x n x n grid of cubes, each split into 6 tets (Kuhn/Freudenthal), positively oriented,
-/// in [0,1]^3; `jitter` moves interior vertices by up to jitter * cell size (seeded).
+/// in [0,1]^3; `jitter` then moves interior vertices by up to jitter * cell size (seeded).
+/// Orientation is fixed before jittering: jitter below ~0.2 keeps every tet positive, larger
+/// jitter inverts some (a tangled mesh with a consistent orientation).
 TetMesh cube_mesh(int n, double jitter = 0.0, unsigned seed = 1);
 /// The cube mesh mapped onto a ball (radius 1) by a radial map; positively oriented.
 TetMesh ball_mesh(int n);

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // What every tool shares: the single catch site, exit codes, stderr logging, JSON summaries.
 #pragma once
 #include <CLI/CLI.hpp>

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/file_io.hpp>
 
@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace dihedra {
@@ -42,7 +43,11 @@ OutputFile::OutputFile(const std::string& path, bool binary) {
     return;
   }
   name_ = path_ = path;
-  temp_path_ = path + ".tmp." + std::to_string(getpid());
+  // Devices and pipes (/dev/null, /dev/full, /dev/stdout, a fifo) are written in place:
+  // renaming a temporary onto them would replace the device node with a regular file.
+  struct stat info {};
+  const bool special = ::stat(path.c_str(), &info) == 0 && !S_ISREG(info.st_mode);
+  temp_path_ = special ? path : path + ".tmp." + std::to_string(getpid());
   auto file = std::make_unique<std::ofstream>(temp_path_, std::ios::binary | std::ios::trunc);
   if (!*file) throw IoError(path + ": cannot open for writing: " + os_reason());
   owned_ = std::move(file);
@@ -51,7 +56,7 @@ OutputFile::OutputFile(const std::string& path, bool binary) {
 OutputFile::~OutputFile() {
   if (!committed_ && owned_) {
     owned_.reset();
-    std::remove(temp_path_.c_str());
+    if (temp_path_ != path_) std::remove(temp_path_.c_str());
   }
 }
 
@@ -65,7 +70,7 @@ void OutputFile::commit() {
     auto* file = static_cast<std::ofstream*>(owned_.get());
     file->close();
     if (file->fail()) throw IoError(name_ + ": write failed: " + os_reason());
-    if (std::rename(temp_path_.c_str(), path_.c_str()) != 0)
+    if (temp_path_ != path_ && std::rename(temp_path_.c_str(), path_.c_str()) != 0)
       throw IoError(name_ + ": cannot move the finished file into place: " + os_reason());
   }
   committed_ = true;

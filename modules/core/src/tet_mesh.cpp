@@ -1,7 +1,8 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 #include <dihedra/core/local_edges.hpp>
 #include <dihedra/core/tet_mesh.hpp>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The angle-field file (.daf), normative spec in formats/ANGLEFIELD.md. This header and
 // src/angle_field.cpp are the only code that knows its bytes.
 #pragma once

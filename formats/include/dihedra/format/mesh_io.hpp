@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Tetrahedral meshes and triangle surfaces in the formats people open in ParaView, Gmsh,
 // MeshLab, Blender and glTF viewers. The format is chosen by the file extension.
 #pragma once

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Every constraint of the representation (Sec. 2, Appendix A/B, "Geometric Constraints" of
 // Sec. 5) as a residual with its exact sparse Jacobian.
 #pragma once
@@ -49,9 +49,29 @@ using SparseRowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
 /// The constraint set of one mesh: built once, evaluated many times. Jacobians keep one
 /// sparsity pattern for the life of the set, so solvers can reuse symbolic factorizations.
+///
+/// Row layout (each family is one contiguous block, see rows_of):
+/// - c: cell_det (row t), facet (3 rows per interior face in Topology::interior_faces order,
+///   one per shared vertex InteriorFace::vertices[k]: cos phi in tet[0] - cos phi in tet[1]),
+///   edge (by edge id: every interior edge, and the boundary edges with a prescribed sum),
+///   corner (in Prescriptions::corners order: cos phi_c - cos(value)).
+/// - d: cell_cofactor (row 6 t + column, C_ij for kFacePair[column]), cell_vertex_sum
+///   (row 4 t + v, the solid angle at local vertex v), bounds (when theta_bound > 0: rows
+///   2 a and 2 a + 1 for angle a = 6 t + column: theta - theta_b and pi - theta_b - theta).
+/// Within a Jacobian row, column indices are sorted. evaluate and jacobian are OpenMP
+/// parallel, allocation-free after the first call, and give bitwise the same result for any
+/// thread count. evaluate uses a per-set scratch buffer (the corner cosines), so concurrent
+/// evaluate calls on one set (or on copies of it) are serialized by a mutex.
+/// @pre every angle in (0, pi): the corner cosines divide by sines (facet, corner families).
 class ConstraintSet {
 public:
+  /// @throw dihedra::InvalidInput when a prescription names no edge or corner of the mesh,
+  ///        an edge twice, a non-finite value, or theta_bound >= pi / 2.
   ConstraintSet(const Topology& topology, const Prescriptions& prescriptions);
+
+  int n_tets() const;
+  /// Rows [first, first + count) of `family` in c (equality families) or d (the others).
+  std::pair<int, int> rows_of(Family family) const;
 
   int n_equalities() const;
   int n_inequalities() const;
@@ -61,7 +81,9 @@ public:
   /// c (#equalities) and d (#inequalities) at `theta` (#T x 6).
   void evaluate(const DihedralAngles& theta, Eigen::VectorXd& c, Eigen::VectorXd& d) const;
   /// Jacobians dc/dtheta and dd/dtheta at `theta`; the first call allocates the pattern,
-  /// later calls only overwrite values.
+  /// later calls only overwrite values. Pass back the matrices of an earlier call (or fresh
+  /// ones): a matrix with this set's shape and nonzero count is taken to hold its pattern
+  /// (checked on sampled rows only, so do not swap in another set's matrices of equal size).
   void jacobian(const DihedralAngles& theta, SparseRowMatrix& Jc, SparseRowMatrix& Jd) const;
 
   struct Impl;

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Combinatorics of a tetrahedral mesh: faces, edges, edge wheels, boundary, and checks.
 #pragma once
 #include <dihedra/core/tet_mesh.hpp>
@@ -29,8 +29,10 @@ struct TopologyReport {
   int n_components = 0;            ///< connected components of tets (through faces)
   int n_boundary_components = 0;   ///< connected components of the boundary surface
   int boundary_euler = 0;          ///< V - E + F of the boundary surface
-  int genus = 0;                   ///< boundary genus when the boundary is one closed surface
-  bool manifold = true;            ///< faces in <= 2 tets, boundary edges/vertices manifold
+  int genus = 0;                   ///< boundary genus when the boundary is one closed surface:
+                                   ///< sum over boundary components of (2 - chi_c) / 2; 0 when !manifold
+  bool manifold = true;            ///< every edge one fan of tets (a boundary edge in exactly 2 boundary
+                                   ///< faces), every vertex link a sphere (interior) or a disk (boundary)
   bool consistently_oriented = true;
   bool ball = false;               ///< manifold, connected, one boundary component, euler 2
   std::vector<std::string> problems; ///< human-readable reasons when !manifold or !ball
@@ -39,13 +41,18 @@ struct TopologyReport {
 struct Topology {
   int n_vertices = 0;
   int n_tets = 0;
+  TetIndices tets;  ///< #T x 4, the input, kept for local lookups (vertex -> local index)
+  /// Sorted by (tet[0], local_face[0]); tet[0] < tet[1].
   std::vector<InteriorFace> interior_faces;
-  std::vector<std::pair<int, int>> boundary_faces;  ///< (tet, local face), outward
+  std::vector<std::pair<int, int>> boundary_faces;  ///< (tet, local face), outward, sorted (as core boundary_faces())
   std::vector<std::array<int, 2>> edges;            ///< (a, b), a < b, sorted
   /// Edge id of the angle in (tet, column): #T x 6.
   Eigen::Matrix<int, Eigen::Dynamic, 6, Eigen::RowMajor> edge_of_angle;
   /// Wheel of edge e: wheel[wheel_offsets[e] .. wheel_offsets[e+1]), ordered so consecutive
-  /// tets share a face; for a boundary edge the wheel starts and ends at boundary faces.
+  /// tets share a face; for a boundary edge the wheel starts and ends at boundary faces
+  /// (it starts at its entry of smallest 6 t + column that has one), a closed wheel starts at
+  /// its entry of smallest 6 t + column. The wheel of a non-manifold edge is several such
+  /// walks one after the other.
   std::vector<int> wheel_offsets;
   std::vector<WheelEntry> wheel;
   std::vector<char> edge_on_boundary;    ///< per edge
@@ -55,8 +62,10 @@ struct Topology {
   TopologyReport report;
 
   int n_edges() const { return static_cast<int>(edges.size()); }
-  /// Edge id of (a, b) in either order, or -1.
+  /// Edge id of (a, b) in either order, or -1 (binary search).
   int find_edge(int a, int b) const;
+  /// Local index (0..3) of global vertex v in tet t, or -1.
+  int local_vertex(int t, int v) const;
 };
 
 /// Build the topology. @throw dihedra::InvalidInput when a tet repeats a vertex, an id is out

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // One error hierarchy for the whole toolkit; only tools/common prints them.
 #pragma once
 #include <cstdint>

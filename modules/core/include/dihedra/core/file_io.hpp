@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Inputs named by path or "-" (stdin), and outputs that appear only when complete.
 #pragma once
 #include <iosfwd>

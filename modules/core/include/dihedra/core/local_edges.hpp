@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // The local numbering inside one tetrahedron: the single source of the convention of
 // formats/ANGLEFIELD.md section "Local edge order" and of shared/design/MATH.md.
 #pragma once

@@ -1,4 +1,4 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
+// SPDX-License-Identifier: GPL-3.0-or-later
 // Shared vocabulary: the Eigen shapes used at every module boundary.
 #pragma once
 #include <Eigen/Core>

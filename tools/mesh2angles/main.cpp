@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// mesh2angles: a tet mesh (or a closed surface, tetrahedralized) to its angle field.
+// See docs/tools/mesh2angles.md.
+#include "common/field_report.hpp"
+
+#include <dihedra/angles/tetrahedralize.hpp>  // options only; the code is linked when DIHEDRA_WITH_TETGEN
+#include <dihedra/core/errors.hpp>
+#include <dihedra/core/file_io.hpp>
+#include <dihedra/format/mesh_io.hpp>
+
+namespace {
+struct Input { std::string path = "-", format = "mesh", tet_mesh_out; };
+
+dihedra::TetMesh load(const Input& in, [[maybe_unused]] const dihedra::angles::TetrahedralizeOptions& tetgen) {
+  namespace fmt_ = dihedra::format;
+  if (fmt_::is_surface_path(in.path)) {
+#ifdef DIHEDRA_WITH_TETGEN
+    dihedra::TetMesh mesh = dihedra::angles::tetrahedralize(fmt_::read_surface(in.path), tetgen);
+    dihedra::cli::note("tetrahedralized {} with TetGen -{}: {} tets", in.path, dihedra::angles::tetgen_switches(tetgen), mesh.T.rows());
+    if (!in.tet_mesh_out.empty()) fmt_::write_tet_mesh(in.tet_mesh_out, mesh);
+    return mesh;
+#else
+    throw dihedra::InvalidInput(in.path + ": surface input needs TetGen; this build has DIHEDRA_WITH_TETGEN=OFF");
+#endif
+  }
+  if (in.path != "-") return fmt_::read_tet_mesh(in.path);
+  dihedra::InputFile file(in.path);
+  return fmt_::read_tet_mesh(file.stream(), fmt_::tet_format_of("stdin." + in.format), file.display_name());
+}
+} // namespace
+
+int main(int argc, char** argv) {
+  namespace cli = dihedra::cli;
+  cli::set_program("mesh2angles");
+  Input in;
+  std::string out = "-", stats_path;
+  dihedra::angles::TetrahedralizeOptions tetgen;
+  CLI::App app{"mesh2angles: turn a tetrahedral mesh (.mesh .msh .vtk .node/.ele) or a closed triangle surface\n"
+               "(.obj .off .stl, tetrahedralized with TetGen) into a dihedral-angle field (.daf), keeping the\n"
+               "source positions. Prints counts, topology, angle range, inverted tets and the residual of\n"
+               "every constraint family on stderr."};
+  app.add_option("input", in.path, "mesh or surface; '-' reads a tet mesh from stdin (see --input-format)");
+  app.add_option("-o,--output", out, "angle field to write (.daf); '-' writes stdout")->capture_default_str();
+  app.add_option("--stats", stats_path, "write a JSON summary of the mesh and field to this file");
+  app.add_option("--input-format", in.format, "format of a mesh read from stdin")->check(CLI::IsMember({"mesh", "msh", "vtk"}))->capture_default_str();
+  app.add_option("--quality", tetgen.radius_edge_ratio, "TetGen radius-edge ratio bound (-q); 0 turns it off")->capture_default_str();
+  app.add_option("--min-dihedral", tetgen.min_dihedral_deg, "TetGen minimum dihedral angle in degrees (-q.../DEG)");
+  app.add_option("--max-volume", tetgen.max_volume, "TetGen maximum tet volume (-a)");
+  app.add_flag("!--no-preserve-surface", tetgen.preserve_surface, "let TetGen split surface triangles (no -Y)");
+  app.add_option("--tetgen-switches", tetgen.extra_switches, "extra TetGen switches, appended verbatim (expert)");
+  tetgen.time_limit_seconds = 600;
+  app.add_option("--tetgen-time-limit", tetgen.time_limit_seconds, "stop TetGen after this many seconds (0 = no limit)")->capture_default_str();
+  app.add_option("--tet-mesh", in.tet_mesh_out, "also write the tetrahedralized mesh to this file (any mesh format)");
+  return cli::run(app, argc, argv, [&] {
+    const cli::Stopwatch clock;
+    const dihedra::TetMesh mesh = load(in, tetgen);
+    dihedra::format::AngleField field = dihedra::angles::angle_field_of(mesh);
+    const auto summary = dihedra::angles::summarize(field);
+    cli::print_summary(summary);
+    field.provenance.push_back(cli::invocation(argc, argv));
+    dihedra::format::write_angle_field(out, field);
+    cli::Stats stats;
+    stats.set("stage", "mesh2angles");
+    stats.set("input", in.path);
+    cli::add_summary(stats, summary);
+    stats.set("seconds", clock.seconds());
+    stats.write(stats_path);
+    cli::note("wrote {} angles in {:.2f} s", 6 * field.tets.rows(), clock.seconds());
+    return cli::ok;
+  });
+}
