@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
   g++ cmake make ninja-build pkg-config
-  libeigen3-dev libsuitesparse-dev libmetis-dev
+  libeigen3-dev libsuitesparse-dev libmetis-dev libopenblas0-pthread
   libtet1.5-dev tetgen
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libcli11-dev libfmt-dev doctest-dev zlib1g-dev

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// From a constraint-satisfying angle field back to vertex positions (Sec. 4 of the paper).
+#pragma once
+#include <dihedra/core/tet_mesh.hpp>        // Positions (#V x 3), TetIndices (#T x 4)
+#include <dihedra/format/angle_field.hpp>   // AngleField: #T x 6 radians + optional chunks
+
+#include <string>
+
+namespace dihedra::reconstruct {
+
+enum class Method {
+  spectral,  ///< Sec. 4: barycentric relations of every interior face + Algorithm 1
+  greedy,    ///< one tet at a time across face adjacency (the comparison of Figure 2)
+};
+
+/// Tunables; each default cites its source.
+struct Options {
+  Method method = Method::spectral;
+  double mu = 1e-8;            ///< shift of B = A^T A + mu I (Sec. 4 "Spectral Solver")
+  double epsilon = 1e-12;      ///< stop when the residual of Algorithm 1 is <= epsilon (Sec. 4)
+  int max_iterations = 100;    ///< cap of the inverse power iterations (reported, not thrown)
+  double axis_weight = 1.0;    ///< weight of the boundary axis rows (v_j - v_i).n = 0 (Sec. 5.1)
+  bool use_axis_rows = true;   ///< add those rows when the field carries polycube labels (PLAB)
+  bool use_fixed_vertices = true;  ///< honour FIXV: least squares with hard constraints (Sec. 5.4)
+  bool fit_source = true;      ///< place by the best similarity to the source positions (vpos)
+};
+
+/// Wall-clock seconds per phase. `factor` is CHOLMOD's analysis and factorization (the whole
+/// least-squares solve in fixed mode); `placement` the greedy layout (also the spectral initial
+/// guess) and the final similarity; `quality` the angle differences and tet checks.
+struct Timings {
+  double topology = 0, local = 0, relations = 0, factor = 0, iterations = 0, placement = 0, quality = 0, total = 0;
+};
+
+/// Outcome, always returned (non-convergence is not an exception).
+struct Report {
+  std::string mode;             ///< "spectral", "greedy" or "fixed" (least squares with FIXV)
+  int iterations = 0;           ///< linear solves of Algorithm 1 (0 for greedy / fixed)
+  bool converged = true;        ///< Algorithm 1 met epsilon within max_iterations
+  double residual = 0;          ///< last residual of Algorithm 1 (inf norm, normalized x)
+  int n_relations = 0;          ///< barycentric rows (one per interior face)
+  int n_axis_rows = 0;          ///< boundary axis rows added (3 per labelled triangle)
+  int n_clamped = 0;            ///< tets whose angles admit no tet: their local construction was clamped
+  int n_angle_layouts = 0;      ///< tets laid out by the sliver-safe route instead of Appendix C
+  int n_isolated_vertices = 0;  ///< vertices used by no tet (placed at their source position or 0)
+  int n_inverted = 0;           ///< output tets with negative signed volume
+  int n_degenerate = 0;         ///< output tets with near-zero volume (dihedral.hpp tet_quality)
+  double max_angle_error_deg = 0;  ///< max |theta_field - theta_output| over all angles, degrees
+  double rms_angle_error_deg = 0;  ///< rms of the same differences, degrees
+  bool placed_on_source = false;   ///< the final similarity was fitted to the source positions
+  double source_rms = -1;       ///< rms distance to the source positions after placement (-1: none)
+  double source_diagonal = 0;   ///< bounding-box diagonal of the source positions
+  Timings seconds;
+};
+
+struct Result {
+  Positions V;  ///< #V x 3 reconstructed positions
+  Report report;
+};
+
+/// Vertex positions realizing `field`'s angles (Sec. 4). Spectral: local constructions from
+/// edge lengths l_ij = b 2 sin(theta_ij) C_ij and trilateration (a sliver-safe layout from the
+/// angles where that loses digits), one barycentric relation per interior face, then the
+/// eigenvectors of A^T A of Algorithm 1 with the affine transformation removed at every step. With FIXV vertices, the least-squares solution of A x = 0 with those
+/// vertices held instead (any genus). With PLAB labels, boundary axis rows are added. The
+/// result is placed by the best similarity to the source positions when the field has them,
+/// else in a canonical frame (bounding box centred at 0, unit diagonal).
+/// @pre  the field passes format::validate; one face-connected component (spectral, greedy)
+/// @throw dihedra::InvalidInput on a broken precondition, dihedra::SolverError when CHOLMOD fails
+[[nodiscard]] Result reconstruct(const format::AngleField& field, const Options& options = {});
+
+} // namespace dihedra::reconstruct
