@@ -6,3 +6,7 @@ foreach(src ${dihedra_bench_sources})
   target_link_libraries(${name} PRIVATE dihedra::apps dihedra::format dihedra_test_support fmt::fmt)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endforeach()
+# flatten_scaling meshes balls of any size with TetGen (AGPL-3.0, fenced target).
+if(TARGET dihedra_tetrahedralize AND TARGET flatten_scaling)
+  target_link_libraries(flatten_scaling PRIVATE dihedra::tetrahedralize)
+endif()

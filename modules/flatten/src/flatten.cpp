@@ -1,3 +1,240 @@
-// SPDX-License-Identifier: AGPL-3.0-or-later
-// Placeholder translation unit until the flatten issue lands.
-namespace dihedra::flatten {}
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The multi-phase penalty method of Sec. 3: each phase minimizes energy (6) for the current
+// Theta*, then Theta* is reset to the solution, until every constraint holds to the tolerance.
+#include <dihedra/flatten/flatten.hpp>
+
+#include "energy.hpp"
+#include "gauss_newton.hpp"
+#include "lbfgs.hpp"
+#include "problem.hpp"
+#include "spaces.hpp"
+
+#include <dihedra/core/errors.hpp>
+
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+namespace dihedra::flatten {
+
+const char* solver_name(Solver solver) { return solver == Solver::lbfgs ? "lbfgs" : "gn"; }
+
+std::string history_csv(const std::vector<Progress>& history) {
+  std::string csv = "phase,iteration,total_iterations,seconds,energy,distance,max_violation";
+  for (int f = 0; f < angles::kFamilyCount; ++f) csv += fmt::format(",{}", angles::family_name(static_cast<angles::Family>(f)));
+  csv += '\n';
+  for (const Progress& p : history) {
+    csv += fmt::format("{},{},{},{:.6f},{:.17g},{:.17g},{:.17g}", p.phase, p.iteration, p.total_iterations, p.seconds,
+                       p.energy, p.distance, p.max_violation);
+    for (const double v : p.family_violation) csv += fmt::format(",{:.6g}", v);
+    csv += '\n';
+  }
+  return csv;
+}
+
+namespace {
+
+using detail::Problem;
+
+/// Progress bookkeeping shared by both solvers.
+struct Recorder {
+  Recorder(const Options& o, const DihedralAngles& in) : options(o), input(in) {}
+  const Options& options;
+  const DihedralAngles& input;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  std::vector<Progress> history;
+  int total_iterations = 0;
+
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+  void record(int phase, int iteration, double energy, const DihedralAngles& theta, const angles::Violations& v) {
+    Progress p;
+    p.phase = phase;
+    p.iteration = iteration;
+    p.total_iterations = total_iterations;
+    p.seconds = seconds();
+    p.energy = energy;
+    p.distance = detail::objective(theta, input);
+    p.family_violation = v.max;
+    p.max_violation = detail::max_violation(v);
+    history.push_back(p);
+    if (options.on_progress) options.on_progress(p);
+  }
+};
+
+/// Where a solver stands after its phases.
+struct Outcome {
+  bool converged = false;
+  int phases = 0;
+};
+
+// ---- the paper's method -----------------------------------------------------------------
+
+/// Energy (6) over the angles as a SmoothFunction of the flattened angle vector.
+class AngleFunction final : public detail::SmoothFunction {
+public:
+  explicit AngleFunction(detail::AngleEnergy& energy, int n_tets) : energy_(energy), theta_(n_tets, 6) {}
+  double value(const Eigen::VectorXd& x) override {
+    detail::as_vector(theta_) = x;
+    return energy_.value(theta_);
+  }
+  void gradient(Eigen::VectorXd& g) override { energy_.gradient(g); }
+  bool hessian_diagonal(Eigen::VectorXd& D) override {
+    energy_.gauss_newton_diagonal(D);
+    return true;
+  }
+private:
+  detail::AngleEnergy& energy_;
+  DihedralAngles theta_;
+};
+
+Outcome run_lbfgs(const Problem& problem, DihedralAngles& theta, const Options& o, Recorder& rec, int first_phase) {
+  Outcome out;
+  detail::AngleEnergy energy(problem);
+  AngleFunction fn(energy, problem.n_tets());
+  detail::LbfgsSettings s;
+  s.memory = o.lbfgs_memory;
+  s.max_iterations = o.max_iterations > 0 ? o.max_iterations : 2000;
+  for (int phase = first_phase; phase < first_phase + o.max_phases; ++phase) {
+    out.phases = phase;
+    energy.set_target(theta);  // phase 1: the input; later: the previous solution (Sec. 3)
+    Eigen::VectorXd x = detail::as_vector(theta);
+    rec.record(phase, 0, energy.value(theta), theta, energy.violations());
+    if (detail::max_violation(energy.violations()) < o.tolerance) {  // already feasible
+      out.converged = true;
+      return out;
+    }
+    bool reached = false;
+    const auto monitor = [&](int iteration, const Eigen::VectorXd& xk, double E) {
+      ++rec.total_iterations;
+      detail::as_vector(theta) = xk;
+      const auto v = energy.violations();  // the last evaluation is the accepted point
+      rec.record(phase, iteration, E, theta, v);
+      reached = detail::max_violation(v) < o.tolerance;
+      return reached;
+    };
+    const auto result = detail::minimize_lbfgs(fn, x, s, monitor);
+    detail::as_vector(theta) = x;
+    if (reached) {
+      out.converged = true;
+      return out;
+    }
+    if (result.stalled && result.iterations == 0) break;
+  }
+  return out;
+}
+
+// ---- Gauss-Newton in a reduced space ------------------------------------------------------
+
+/// The reduced space to use, or nullptr (with the reason in `notes`) when none applies.
+std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const Options& o,
+                                                   std::vector<std::string>& notes) {
+  const auto& field = problem.field();
+  if (o.space != Space::lengths) {
+    std::string why = field.positions ? detail::PositionSpace::unusable(problem, *field.positions)
+                                      : "the field has no VPOS";
+    if (why.empty()) {
+      // A positive immersion must also close every wheel once (no multiple covering).
+      detail::AngleEnergy probe(problem);
+      const auto start = std::make_unique<detail::PositionSpace>(problem, *field.positions);
+      DihedralAngles theta0;
+      start->evaluate(start->start(), theta0, nullptr);
+      probe.value(theta0);
+      const auto v = probe.violations();
+      if (v.max_equality() > 1e-6)
+        why = fmt::format("VPOS is not an immersion (max structural violation {:.2e})", v.max_equality());
+    }
+    if (why.empty()) return std::make_unique<detail::PositionSpace>(problem, *field.positions);
+    if (o.space == Space::positions) throw InvalidInput("flatten: --space positions: " + why);
+    notes.push_back("positions not used: " + why);
+  }
+  if (!problem.topology().report.manifold) {
+    notes.push_back("lengths not used: the mesh is not manifold");
+    return nullptr;
+  }
+  auto space = std::make_unique<detail::LengthSpace>(problem, problem.field().angles);
+  if (space->start_fraction() < 1)
+    notes.push_back(fmt::format("lengths start: {:.0f}% of the fitted lengths kept to keep every tet valid",
+                                100 * space->start_fraction()));
+  return space;
+}
+
+Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, DihedralAngles& theta, const Options& o,
+                         Recorder& rec) {
+  Outcome out;
+  detail::GaussNewton gn(problem, space);
+  detail::GaussNewtonSettings s;
+  if (o.max_iterations > 0) s.max_iterations = o.max_iterations;
+  Eigen::VectorXd z = space.start();
+  DihedralAngles target = rec.input;
+  for (int phase = 1; phase <= o.max_phases; ++phase) {
+    out.phases = phase;
+    rec.record(phase, 0, gn.energy(z, target), gn.theta(), gn.violations());
+    const auto monitor = [&](int iteration, double E) {
+      ++rec.total_iterations;
+      const auto v = gn.violations();
+      rec.record(phase, iteration, E, gn.theta(), v);
+      // Phase 1 minimizes f in earnest; later phases only pull the residual under the
+      // threshold (their Theta* is the previous solution, not the input).
+      return phase > 1 && detail::max_violation(v) < o.tolerance;
+    };
+    const auto result = gn.run_phase(z, target, s, monitor);
+    theta = gn.theta();
+    if (detail::max_violation(gn.violations()) < o.tolerance) {
+      out.converged = true;
+      return out;
+    }
+    if (result.stalled && result.iterations == 0) break;
+    target = theta;  // Sec. 3: reset Theta* after each phase
+  }
+  return out;
+}
+
+} // namespace
+
+Report flatten(format::AngleField& field, const Options& o) {
+  if (!(o.tolerance > 0)) throw InvalidInput(fmt::format("flatten: the tolerance must be positive (got {})", o.tolerance));
+  if (o.max_phases < 1) throw InvalidInput("flatten: at least one phase is needed");
+  if (o.lbfgs_memory < 1) throw InvalidInput("flatten: the L-BFGS memory must be at least 1");
+  const DihedralAngles input = field.angles;
+  Problem problem(field, o.theta_bound, o.alpha);
+  Report report;
+  report.theta_bound = problem.theta_bound();
+  Recorder rec(o, input);
+  DihedralAngles theta = input;
+  Outcome outcome;
+  if (o.solver == Solver::lbfgs) {
+    report.solver = "lbfgs";
+    outcome = run_lbfgs(problem, theta, o, rec, 1);
+  } else {
+    auto space = choose_space(problem, o, report.notes);
+    if (space) {
+      report.solver = "gauss-newton/" + space->name();
+      outcome = run_gauss_newton(problem, *space, theta, o, rec);
+    }
+    if (!outcome.converged) {
+      // No usable space, or it ran out of phases: the angle-space method finishes the job.
+      if (space) report.notes.push_back("gauss-newton did not reach the tolerance; continuing with lbfgs");
+      report.solver += report.solver.empty() ? "lbfgs" : "+lbfgs";
+      outcome = run_lbfgs(problem, theta, o, rec, outcome.phases + 1);
+    }
+  }
+  report.converged = outcome.converged;
+  report.phases = outcome.phases;
+  report.iterations = rec.total_iterations;
+  report.violations = angles::violations(problem.constraints(), theta);
+  report.converged = report.converged && detail::max_violation(report.violations) < o.tolerance;
+  if (!report.converged) report.worst = problem.worst(theta, o.tolerance, 10);
+  report.distance = detail::objective(theta, input);
+  const Eigen::ArrayXd change = (detail::as_vector(theta) - detail::as_vector(input)).array();
+  report.rms_change = std::sqrt(change.square().mean());
+  report.max_change = change.abs().maxCoeff();
+  report.history = std::move(rec.history);
+  report.seconds = rec.seconds();
+  if (!theta.allFinite()) throw SolverError("flatten: the solution is not finite");
+  field.angles = theta;
+  return report;
+}
+
+} // namespace dihedra::flatten

@@ -1,0 +1,143 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Flattening time and peak memory against tet count: TetGen meshes of the unit ball (icosphere
+// surface, radius-edge 1.4, min dihedral 12 deg, volume bound for the size), 1 deg of noise
+// (seed 1), the default solver. Each size runs in a child process so its peak resident memory
+// (getrusage) is its own. Prints the log-log slope of time against tets.
+// Usage: flatten_scaling [TETS ...]   (target sizes; default 5000 20000 40000 100000 364000)
+//        flatten_scaling --lbfgs ...   (the paper's solver instead)
+#include <dihedra/angles/summary.hpp>
+#include <dihedra/angles/tetrahedralize.hpp>
+#include <dihedra/apps/edit.hpp>
+#include <dihedra/flatten/flatten.hpp>
+
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+/// Unit icosphere with `levels` subdivisions (20 * 4^levels triangles).
+dihedra::TriangleMesh icosphere(int levels) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  std::vector<Eigen::Vector3d> V{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Eigen::Vector3i> F{{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  for (auto& v : V) v.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    const auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      V.push_back((V[a] + V[b]).normalized());
+      return mid[key] = static_cast<int>(V.size()) - 1;
+    };
+    std::vector<Eigen::Vector3i> next;
+    for (const auto& f : F) {
+      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
+      next.insert(next.end(), {{f[0], a, c}, {f[1], b, a}, {f[2], c, b}, {a, b, c}});
+    }
+    F = next;
+  }
+  dihedra::TriangleMesh m;
+  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+  m.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (std::size_t i = 0; i < V.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
+  for (std::size_t i = 0; i < F.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = F[i].transpose();
+  return m;
+}
+
+/// A TetGen ball of about `target` tets.
+dihedra::TetMesh ball(long target) {
+  dihedra::angles::TetrahedralizeOptions o;
+  o.min_dihedral_deg = 12;
+  o.max_volume = 4.18879 / target * 1.2;  // ball volume / count, TetGen's quality refinement adds some
+  const int levels = std::clamp(static_cast<int>(std::lround(std::log(std::pow(target, 2.0 / 3) / 8) / std::log(4.0))), 1, 6);
+  return dihedra::angles::tetrahedralize(icosphere(levels), o);
+}
+
+struct Row {
+  long tets = 0;
+  double seconds = 0, distance = 0, violation = 0;
+  int iterations = 0, phases = 0, converged = 0;
+  long peak_kib = 0;
+  char solver[48] = {};
+};
+
+Row run(long target, bool lbfgs) {
+  const dihedra::TetMesh mesh = ball(target);
+  dihedra::format::AngleField field = dihedra::angles::angle_field_of(mesh);
+  dihedra::apps::jitter(field, 1.0, 1);
+  dihedra::flatten::Options o;
+  if (lbfgs) o.solver = dihedra::flatten::Solver::lbfgs;
+  const auto r = dihedra::flatten::flatten(field, o);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  Row row{static_cast<long>(mesh.T.rows()), r.seconds, r.distance, std::max(r.violations.max_equality(), r.violations.max_inequality()),
+          r.iterations, r.phases, r.converged ? 1 : 0, usage.ru_maxrss, {}};
+  std::snprintf(row.solver, sizeof row.solver, "%s", r.solver.c_str());
+  return row;
+}
+
+bool run_isolated(long target, bool lbfgs, Row& row) {
+  int fd[2];
+  if (pipe(fd) != 0) return false;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    const Row r = run(target, lbfgs);
+    const ssize_t w = write(fd[1], &r, sizeof r);
+    _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
+  }
+  close(fd[1]);
+  const ssize_t got = read(fd[0], &row, sizeof row);
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return got == static_cast<ssize_t>(sizeof row) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  std::vector<long> sizes;
+  bool lbfgs = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--lbfgs")) lbfgs = true;
+    else sizes.push_back(std::atol(argv[i]));
+  }
+  if (sizes.empty()) sizes = {5000, 20000, 40000, 100000, 364000};
+  fmt::print("{:>8} {:>9} {:>6} {:>6} {:>9} {:>12} {:>10} {:>10}  solver\n", "tets", "seconds", "phases", "iters",
+             "converged", "f", "violation", "peak MiB");
+  std::vector<double> lx, ly;
+  for (const long n : sizes) {
+    Row r;
+    if (!run_isolated(n, lbfgs, r)) {
+      fmt::print("{:>8} failed\n", n);
+      continue;
+    }
+    fmt::print("{:>8} {:>9.2f} {:>6} {:>6} {:>9} {:>12.6g} {:>10.2e} {:>10.1f}  {}\n", r.tets, r.seconds, r.phases,
+               r.iterations, r.converged, r.distance, r.violation, r.peak_kib / 1024.0, r.solver);
+    std::fflush(stdout);
+    lx.push_back(std::log(static_cast<double>(r.tets)));
+    ly.push_back(std::log(r.seconds));
+  }
+  if (lx.size() >= 2) {
+    const double n = static_cast<double>(lx.size());
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t i = 0; i < lx.size(); ++i) {
+      sx += lx[i]; sy += ly[i]; sxx += lx[i] * lx[i]; sxy += lx[i] * ly[i];
+    }
+    fmt::print("log-log slope of time against tets: {:.3f}\n", (n * sxy - sx * sy) / (n * sxx - sx * sx));
+  }
+  return 0;
+}

@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Flattening (Sec. 3): the nearest angle field that satisfies every constraint of Sec. 2.
+#pragma once
+#include <dihedra/angles/constraints.hpp>  // Family, Violations
+#include <dihedra/format/angle_field.hpp>  // AngleField: #T x 6 radians + prescriptions
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace dihedra::flatten {
+
+/// Which minimizer of energy (6). Both minimize the same energy with the same phases and stop
+/// on the same threshold; they differ only in the unknowns and the steps.
+enum class Solver {
+  /// Gauss-Newton / Levenberg-Marquardt with a sparse Cholesky factorization whose symbolic
+  /// analysis is computed once. Unknowns: vertex positions when the field carries a usable
+  /// immersion (VPOS), else log edge lengths, else (fallback) the angles themselves.
+  gauss_newton,
+  /// The paper's method, kept as the reference: L-BFGS (memory 8) on the angles, diagonal
+  /// preconditioner, strong Wolfe line search (Sec. 3 "Optimization").
+  lbfgs,
+};
+
+/// Unknowns of the Gauss-Newton solver (ignored by lbfgs).
+enum class Space {
+  automatic,  ///< positions if usable, else lengths
+  positions,  ///< #V x 3 positions starting at VPOS; needs a positively oriented VPOS
+  lengths,    ///< log of one length per mesh edge (cell + facet constraints hold by construction)
+};
+
+/// One line of the convergence history (the data of Figure 1).
+struct Progress {
+  int phase = 0;         ///< 1-based
+  int iteration = 0;     ///< within the phase, 0 = start of the phase
+  int total_iterations = 0;
+  double seconds = 0;    ///< since flatten() started
+  double energy = 0;     ///< E of Eq. (6) with this phase's Theta*
+  double distance = 0;   ///< f of Eq. (5) against the INPUT angles (not this phase's Theta*)
+  double max_violation = 0;
+  std::array<double, angles::kFamilyCount> family_violation{};  ///< indexed by Family
+};
+
+/// Tunables; each default cites its source.
+struct Options {
+  Solver solver = Solver::gauss_newton;
+  Space space = Space::automatic;
+  double alpha = 1e-6;          ///< regularization factor of Eq. (6) (Sec. 3: "1e-6 for all our examples")
+  /// Angle bound theta_b of Eq. (5). < 0: the field's BNDS value, else 0.1 rad (Table 2);
+  /// 0 disables the bound inequalities.
+  double theta_bound = -1;
+  /// Stop when every constraint holds to this (|c| for equalities, max(0, -d) for inequalities).
+  double tolerance = 1e-7;
+  int max_phases = 12;          ///< the paper needed 2-3 ("A solution is usually attained after two or three phases")
+  /// Iteration cap per phase; 0 = solver default (lbfgs 2000 as Table 2's "2 x 2k", gauss_newton 60).
+  int max_iterations = 0;
+  int lbfgs_memory = 8;         ///< Sec. 3: "a memory of eight iterations"
+  /// Called after every iteration (also recorded in Report::history).
+  std::function<void(const Progress&)> on_progress;
+};
+
+/// A constraint that is still violated at the end, for error messages.
+struct Offender {
+  angles::Family family = angles::Family::cell_det;
+  std::string where;   ///< "tet 12", "edge 3-17", "face 4-9-12", "tet 5 column 2"
+  double violation = 0;
+};
+
+/// Outcome, always returned (non-convergence is not an exception).
+struct Report {
+  bool converged = false;
+  std::string solver;            ///< "lbfgs", "gauss-newton/positions", "gauss-newton/lengths"
+  int phases = 0;
+  int iterations = 0;            ///< over all phases
+  double seconds = 0;
+  double theta_bound = 0;        ///< the bound actually used
+  double distance = 0;           ///< f against the input angles
+  double rms_change = 0;         ///< sqrt(mean (theta - theta_input)^2), radians
+  double max_change = 0;         ///< max |theta - theta_input|, radians
+  angles::Violations violations; ///< at the output
+  std::vector<Offender> worst;   ///< up to 10 most violated constraints when !converged
+  std::vector<std::string> notes;  ///< why a space was chosen or abandoned
+  std::vector<Progress> history;
+};
+
+/// Flatten the angles of `field` in place: solve problem (5) by the multi-phase penalty method
+/// of Sec. 3 (energy (6), Theta* reset after each phase) until every constraint holds to
+/// options.tolerance. Structural constraints (cell, facet, edge = 2 pi on interior edges) plus
+/// the field's prescriptions (ESUM, CANG) and theta_b <= theta <= pi - theta_b.
+/// @param[in,out] field  angles replaced by the result; every other section is untouched
+/// @throw dihedra::InvalidInput when the mesh is not valid (build_topology) or a prescription
+///        cannot be met (prescriptions_of: unknown edge/corner, sum not below |T_e| pi)
+/// @throw dihedra::SolverError when a factorization or an evaluation fails (non-finite values)
+[[nodiscard]] Report flatten(format::AngleField& field, const Options& options = {});
+
+/// "lbfgs" / "gn", for the command line and logs.
+const char* solver_name(Solver solver);
+
+/// The convergence history as CSV (header line, then one line per Progress): phase,
+/// iteration, total_iterations, seconds, energy, distance, max_violation, then the max
+/// violation of every family (columns named by angles::family_name).
+[[nodiscard]] std::string history_csv(const std::vector<Progress>& history);
+
+} // namespace dihedra::flatten

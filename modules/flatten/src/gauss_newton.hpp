@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Levenberg-Marquardt on energy (6) restricted to a reduced space z -> Theta(z): the rows that
+// hold identically on the space drop out, the rest are least-squares residuals
+//   sqrt(alpha) (theta - theta*), sqrt(alpha) (Omega - Omega*), c_r, min(d_r, 0).
+// The normal matrix J^T J has a pattern fixed by the mesh (per-tet blocks plus the rows that
+// span several tets), so CHOLMOD's symbolic analysis is done once.
+#pragma once
+#include "cholesky.hpp"
+#include "energy.hpp"
+#include "pcg.hpp"
+#include "spaces.hpp"
+
+#include <functional>
+
+namespace dihedra::flatten::detail {
+
+/// Above this many flops per factorization (CHOLMOD's estimate after the analysis) the steps
+/// are solved by conjugate gradients instead: with the reference BLAS a factorization runs at
+/// about 1 GFlop/s, and 3-D fill grows faster than the mesh (SOLVER.md).
+inline constexpr double kDirectFlopLimit = 3e9;
+
+struct GaussNewtonSettings {
+  int max_iterations = 100;
+  /// A phase ends after two accepted steps that each lower E by less than this fraction of E.
+  double relative_decrease = 1e-6;
+};
+
+struct PhaseOutcome {
+  int iterations = 0;
+  bool stalled = false;  ///< no acceptable step (line search failed at the largest damping)
+};
+
+class GaussNewton {
+public:
+  GaussNewton(const Problem& problem, const ReducedSpace& space);
+
+  /// E at z for `target` (+inf outside the space's domain); keeps theta, c, d of that point
+  /// (and d theta / dz with `with_jacobians`).
+  double energy(const Eigen::VectorXd& z, const DihedralAngles& target, bool with_jacobians = true);
+  /// One phase: LM steps from z (updated). monitor(iteration, E) after every accepted step
+  /// (the state of this object is then at the new z); true stops the phase.
+  PhaseOutcome run_phase(Eigen::VectorXd& z, const DihedralAngles& target, const GaussNewtonSettings& settings,
+                         const std::function<bool(int, double)>& monitor);
+
+  const DihedralAngles& theta() const { return theta_; }
+  /// Every family (dropped rows included) at the last energy() point.
+  angles::Violations violations() const { return violations_of(problem_, c_, d_); }
+  double factor_nonzeros() const { return chol_.factor_nonzeros(); }
+  bool direct() const { return direct_; }
+  int last_cg_iterations() const { return last_cg_iterations_; }
+  int factorizations() const { return factorizations_; }
+
+  /// J^T J (upper triangle) and J^T r at the last energy() point (computed with Jacobians).
+  void assemble(const DihedralAngles& target);
+  const UpperMatrix& normal_matrix() const { return H_; }
+  const Eigen::VectorXd& half_gradient() const { return g_; }
+  /// Diagonal of the objective part alpha G^T W G alone (the damping metric).
+  const Eigen::VectorXd& objective_diagonal() const { return fdiag_; }
+
+private:
+  struct Row { bool equality; int index; };
+  void build_pattern();
+  /// Solve (H + lambda D) step = -g; false when the damped matrix is not positive definite.
+  bool solve_step(double lambda, Eigen::VectorXd& step);
+  double residual(const Row& r) const { return r.equality ? c_[r.index] : std::min(d_[r.index], 0.0); }
+  /// Weight of a row's curvature in the Gauss-Newton model: 1 for equalities and violated
+  /// inequalities; kGuardWeight for inequalities within kGuard of their bound (zero residual,
+  /// so only curvature: it keeps a step from pushing them over and the next one from pulling
+  /// them back, the active-set chattering of min(d, 0)^2, while staying cheap to move);
+  /// 0 for the others.
+  double model_weight(const Row& r) const {
+    if (r.equality || d_[r.index] < 0) return 1;
+    return d_[r.index] < kGuard ? kGuardWeight : 0;
+  }
+  static constexpr double kGuard = 1e-3, kGuardWeight = 1e-2;
+
+  const Problem& problem_;
+  const ReducedSpace& space_;
+  int k_ = 0;                                    // unknowns per tet
+  std::vector<int> tet_unknowns_;                // #T x k
+  std::vector<std::vector<Row>> tet_rows_;       // rows confined to one tet, by tet
+  std::vector<Row> wide_rows_;                   // rows spanning several tets
+  std::vector<std::vector<int>> wide_unknowns_;  // per wide row, its unknowns (sorted)
+  std::vector<int> wide_entry_map_;              // per wide-row Jacobian entry: k slots into wide_unknowns_
+  std::vector<int> wide_entry_start_;            // per wide row: first entry in wide_entry_map_ / k
+  std::vector<int> tet_slots_;                   // #T x k(k+1)/2 positions in H_ values
+  std::vector<int> wide_slots_;                  // per wide row, its pairs' positions
+  std::vector<int> wide_slot_start_;
+  std::vector<int> diagonal_slots_;
+  UpperMatrix H_;
+  Eigen::VectorXd g_, fdiag_, shift_;
+  Cholesky chol_;
+  bool direct_ = true, have_factor_ = false;
+  int factorizations_ = 0, skip_reuse_ = 0;
+  SymmetricRows rows_;
+  int last_cg_iterations_ = 0;
+
+  DihedralAngles theta_;
+  std::vector<double> jac_;
+  Eigen::VectorXd c_, d_;
+  angles::SparseRowMatrix Jc_, Jd_;
+};
+
+} // namespace dihedra::flatten::detail

@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Problem (5) of Sec. 3 for one field: topology, constraint set, objective, and what each
+// constraint row is about (so solvers can pick rows and reports can name them).
+#pragma once
+#include <dihedra/angles/constraints.hpp>
+#include <dihedra/flatten/flatten.hpp>
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace dihedra::flatten::detail {
+
+/// Loops over fewer tets than this run serially: OpenMP's fork/join costs more than they do
+/// (and much more on a loaded machine).
+inline constexpr int kParallelTets = 2048;
+
+/// W = I + S^T S (6 x 6): f_t = (theta - theta*)^T W (theta - theta*) sums the squared
+/// change of the 6 dihedral angles and of the 4 solid angles omega_i = theta_jk + theta_kl +
+/// theta_lj - pi (Sec. 3 "Objective Function"). Entries: 3 on the diagonal, 1 for two edges
+/// sharing a vertex, 0 for opposite edges.
+const Eigen::Matrix<double, 6, 6>& objective_weight();
+
+/// f(theta) = |theta - target|^2 + |Omega(theta) - Omega(target)|^2 of Eq. (5).
+double objective(const DihedralAngles& theta, const DihedralAngles& target);
+
+/// What one constraint row is attached to, read from its Jacobian pattern.
+struct RowInfo {
+  angles::Family family = angles::Family::cell_det;
+  int tet = -1;    ///< the only tet of the row's pattern, -1 if it spans several
+  int other = -1;  ///< facet rows: the second tet; edge rows: the edge id; bound rows: the column
+};
+
+class Problem {
+public:
+  /// @throw InvalidInput as build_topology / prescriptions_of.
+  Problem(const format::AngleField& field, double theta_bound, double alpha);
+
+  const format::AngleField& field() const { return field_; }
+  const angles::Topology& topology() const { return topology_; }
+  const angles::Prescriptions& prescriptions() const { return prescriptions_; }
+  const angles::ConstraintSet& constraints() const { return *set_; }
+  const std::vector<RowInfo>& equality_rows() const { return eq_rows_; }
+  const std::vector<RowInfo>& inequality_rows() const { return ineq_rows_; }
+  double alpha() const { return alpha_; }
+  double theta_bound() const { return theta_bound_; }
+  int n_tets() const { return topology_.n_tets; }
+  /// Does the edge carry a prescription (ESUM) that differs from 2 pi on an interior edge?
+  bool has_singular_interior_edge() const { return singular_interior_edge_; }
+
+  /// Human-readable place of a row, for error messages.
+  std::string describe(const RowInfo& row) const;
+  /// Up to `count` most violated rows at `theta` (violation > threshold), worst first.
+  std::vector<Offender> worst(const DihedralAngles& theta, double threshold, int count) const;
+
+private:
+  const format::AngleField& field_;
+  angles::Topology topology_;
+  angles::Prescriptions prescriptions_;
+  std::unique_ptr<angles::ConstraintSet> set_;
+  std::vector<RowInfo> eq_rows_, ineq_rows_;
+  double alpha_ = 0, theta_bound_ = 0;
+  bool singular_interior_edge_ = false;
+};
+
+/// Max violation of `v` over every family.
+inline double max_violation(const angles::Violations& v) {
+  return std::max(v.max_equality(), v.max_inequality());
+}
+
+} // namespace dihedra::flatten::detail

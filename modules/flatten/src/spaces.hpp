@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Reduced unknowns for Gauss-Newton (SOLVER.md, "Directions"): maps z -> Theta(z) whose image
+// satisfies part of the constraints identically, so those rows drop out of the least squares.
+#pragma once
+#include "problem.hpp"
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace dihedra::flatten::detail {
+
+class ReducedSpace {
+public:
+  virtual ~ReducedSpace() = default;
+  virtual std::string name() const = 0;
+  virtual int n_unknowns() const = 0;
+  /// k: every tet's angles depend on k unknowns.
+  virtual int unknowns_per_tet() const = 0;
+  /// The k unknowns of tet t (distinct).
+  virtual void tet_unknowns(int t, int* out) const = 0;
+  /// Theta(z) and, if `jacobians` is given, the #T blocks d theta_t / d z_t (6 x k, row
+  /// major, block t at offset 6 k t). False when z lies outside the domain (a tet inverted
+  /// or the lengths of a tet forming no tet).
+  virtual bool evaluate(const Eigen::VectorXd& z, DihedralAngles& theta, std::vector<double>* jacobians) const = 0;
+  /// Can this row be violated on the space? (Rows that hold identically are dropped.)
+  virtual bool keeps(const RowInfo& row) const = 0;
+  virtual const Eigen::VectorXd& start() const = 0;
+};
+
+/// Vertex positions (3 #V unknowns). For a positively oriented immersion the angles satisfy
+/// every cell and facet constraint and the edge constraint of every interior edge (Sec. 2),
+/// so only bounds, corners and boundary edge sums remain.
+class PositionSpace final : public ReducedSpace {
+public:
+  PositionSpace(const Problem& problem, const Positions& start);
+  std::string name() const override { return "positions"; }
+  int n_unknowns() const override { return static_cast<int>(start_.size()); }
+  int unknowns_per_tet() const override { return 12; }
+  void tet_unknowns(int t, int* out) const override;
+  bool evaluate(const Eigen::VectorXd& z, DihedralAngles& theta, std::vector<double>* jacobians) const override;
+  bool keeps(const RowInfo& row) const override;
+  const Eigen::VectorXd& start() const override { return start_; }
+  /// Reason the positions cannot serve as an immersion, or "" when they can.
+  static std::string unusable(const Problem& problem, const Positions& positions);
+private:
+  const Problem& problem_;
+  Eigen::VectorXd start_;
+};
+
+/// Log edge lengths (one unknown per mesh edge). Tets built from shared edge lengths satisfy
+/// the cell constraints and glue along congruent faces (facet constraints), so only the edge
+/// constraints, corners and bounds remain.
+class LengthSpace final : public ReducedSpace {
+public:
+  /// Start: per-tet shapes of `theta` (lengths_from_angles) glued by least squares on the
+  /// log lengths, pulled towards equal lengths until every tet is valid.
+  LengthSpace(const Problem& problem, const DihedralAngles& theta);
+  std::string name() const override { return "lengths"; }
+  int n_unknowns() const override { return static_cast<int>(start_.size()); }
+  int unknowns_per_tet() const override { return 6; }
+  void tet_unknowns(int t, int* out) const override;
+  bool evaluate(const Eigen::VectorXd& z, DihedralAngles& theta, std::vector<double>* jacobians) const override;
+  bool keeps(const RowInfo& row) const override;
+  const Eigen::VectorXd& start() const override { return start_; }
+  /// How much of the fitted start was kept (1 = all, 0 = regular tets).
+  double start_fraction() const { return start_fraction_; }
+private:
+  const Problem& problem_;
+  Eigen::VectorXd start_;
+  double start_fraction_ = 1;
+};
+
+} // namespace dihedra::flatten::detail

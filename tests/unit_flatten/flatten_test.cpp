@@ -1,0 +1,167 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The flatten verb: both solvers reach the tolerance, stay as close to the input, and fail
+// loudly on problems that have no solution.
+#include "flatten_test_util.hpp"
+
+#include <dihedra/angles/constraints.hpp>
+#include <dihedra/angles/topology.hpp>
+#include <dihedra/core/errors.hpp>
+#include <dihedra/flatten/flatten.hpp>
+#include <test_support.hpp>
+
+#include <doctest/doctest.h>
+
+#include <numbers>
+
+using namespace dihedra;
+using flatten::Solver;
+
+namespace {
+
+flatten::Options options_for(Solver solver) {
+  flatten::Options o;
+  o.solver = solver;
+  return o;
+}
+
+double max_violation(const flatten::Report& r) {
+  return std::max(r.violations.max_equality(), r.violations.max_inequality());
+}
+
+format::AngleField noisy_ball(int n, double degrees, bool keep_positions) {
+  auto field = test::field_of(test::ball_mesh(n));
+  test::add_noise(field, degrees, 1);
+  if (!keep_positions) field.positions.reset();
+  return field;
+}
+
+} // namespace
+
+TEST_CASE("flatten: exact angles are a fixed point for both solvers") {
+  const auto exact = test::field_of(test::cube_mesh(3, 0.2));
+  for (const Solver solver : {Solver::gauss_newton, Solver::lbfgs}) {
+    auto field = exact;
+    const auto r = flatten::flatten(field, options_for(solver));
+    CAPTURE(r.solver);
+    CHECK(r.converged);
+    CHECK(test::max_difference_deg(field.angles, exact.angles) < 1e-6);
+  }
+}
+
+TEST_CASE("flatten: noisy ball converges with both solvers to the same distance") {
+  const auto input = noisy_ball(4, 2.0, true);
+  auto gn_field = input, lb_field = input;
+  const auto gn = flatten::flatten(gn_field, options_for(Solver::gauss_newton));
+  const auto lb = flatten::flatten(lb_field, options_for(Solver::lbfgs));
+  MESSAGE("gn: " << gn.solver << " f " << gn.distance << " in " << gn.iterations << " iterations; lbfgs: f "
+                 << lb.distance << " in " << lb.iterations);
+  CHECK(gn.solver == "gauss-newton/positions");
+  CHECK(gn.converged);
+  CHECK(lb.converged);
+  CHECK(max_violation(gn) < 1e-7);
+  CHECK(max_violation(lb) < 1e-7);
+  CHECK(gn.distance <= 1.03 * lb.distance);
+  CHECK(gn.distance > 0);
+  // Both moved the noisy angles: the input is far from feasible.
+  CHECK(gn.max_change > 1e-3);
+}
+
+TEST_CASE("flatten: lengths space without source positions") {
+  auto field = noisy_ball(3, 2.0, false);
+  auto reference = field;
+  const auto gn = flatten::flatten(field, options_for(Solver::gauss_newton));
+  const auto lb = flatten::flatten(reference, options_for(Solver::lbfgs));
+  MESSAGE("lengths: f " << gn.distance << " (" << gn.iterations << " it); lbfgs f " << lb.distance);
+  CHECK(gn.solver == "gauss-newton/lengths");
+  CHECK(gn.converged);
+  CHECK(max_violation(gn) < 1e-7);
+  CHECK(gn.distance <= 1.03 * lb.distance);
+}
+
+TEST_CASE("flatten: connectivity shape of a ball converges") {
+  auto field = test::field_of(test::ball_mesh(3));
+  field.positions.reset();
+  field.angles.setConstant(std::acos(1.0 / 3));
+  const auto r = flatten::flatten(field);
+  CHECK(r.converged);
+  CHECK(max_violation(r) < 1e-7);
+  CHECK(field.angles.minCoeff() >= 0.1 - 1e-7);
+}
+
+TEST_CASE("flatten: every accepted iteration is recorded") {
+  auto field = noisy_ball(2, 3.0, true);
+  int calls = 0;
+  flatten::Options o;
+  o.on_progress = [&calls](const flatten::Progress& p) {
+    ++calls;
+    CHECK(p.phase >= 1);
+    CHECK(std::isfinite(p.energy));
+  };
+  const auto r = flatten::flatten(field, o);
+  CHECK(calls == static_cast<int>(r.history.size()));
+  REQUIRE_FALSE(r.history.empty());
+  CHECK(r.history.back().max_violation < 1e-7);
+  CHECK(r.history.front().phase == 1);
+  CHECK(r.history.front().iteration == 0);
+}
+
+TEST_CASE("flatten: runs are deterministic") {
+  for (const Solver solver : {Solver::gauss_newton, Solver::lbfgs}) {
+    auto a = noisy_ball(2, 2.0, true), b = a;
+    (void)flatten::flatten(a, options_for(solver));
+    (void)flatten::flatten(b, options_for(solver));
+    CHECK(a.angles == b.angles);
+  }
+}
+
+TEST_CASE("flatten: the field's bound is used unless the option overrides it") {
+  auto field = noisy_ball(2, 1.0, true);
+  field.theta_bound = 0.25;
+  auto copy = field;
+  CHECK(flatten::flatten(field).theta_bound == 0.25);
+  flatten::Options o;
+  o.theta_bound = 0.05;
+  CHECK(flatten::flatten(copy, o).theta_bound == 0.05);
+  CHECK(field.angles.minCoeff() >= 0.25 - 1e-7);
+}
+
+TEST_CASE("flatten: an edge sum beyond its tets is rejected") {
+  auto field = test::field_of(test::cube_mesh(1));
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  const auto e = topo.edges.front();
+  field.edge_sums.push_back({e[0], e[1], 10 * std::numbers::pi});
+  CHECK_THROWS_AS((void)flatten::flatten(field), InvalidInput);
+}
+
+TEST_CASE("flatten: contradictory corner prescriptions end unconverged with the culprits named") {
+  auto field = test::field_of(test::cube_mesh(1));
+  const auto& F = boundary_faces(field.tets);
+  // Three right angles in one triangle: their sum cannot be pi.
+  const Eigen::Vector3i tri = F.row(0).transpose();
+  for (int i = 0; i < 3; ++i)
+    field.corner_angles.push_back({tri[i], tri[(i + 1) % 3], tri[(i + 2) % 3], std::numbers::pi / 2});
+  flatten::Options o;
+  o.max_phases = 3;
+  o.max_iterations = 200;
+  const auto r = flatten::flatten(field, o);
+  CHECK_FALSE(r.converged);
+  REQUIRE_FALSE(r.worst.empty());
+  CHECK(r.worst.front().violation > 1e-3);
+  CHECK(r.violations.count[static_cast<int>(angles::Family::corner)] == 3);
+  for (std::size_t i = 1; i < r.worst.size(); ++i) CHECK(r.worst[i].violation <= r.worst[i - 1].violation);
+  for (const auto& w : r.worst) CHECK_FALSE(w.where.empty());
+}
+
+TEST_CASE("flatten: options are checked") {
+  auto field = noisy_ball(2, 1.0, true);
+  flatten::Options o;
+  o.tolerance = 0;
+  CHECK_THROWS_AS((void)flatten::flatten(field, o), InvalidInput);
+  o = {};
+  o.alpha = -1;
+  CHECK_THROWS_AS((void)flatten::flatten(field, o), InvalidInput);
+  o = {};
+  o.space = flatten::Space::positions;
+  field.positions.reset();
+  CHECK_THROWS_AS((void)flatten::flatten(field, o), InvalidInput);
+}
