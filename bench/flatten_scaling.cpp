@@ -60,7 +60,7 @@ dihedra::TriangleMesh icosphere(int levels) {
 dihedra::TetMesh ball(long target) {
   dihedra::angles::TetrahedralizeOptions o;
   o.min_dihedral_deg = 12;
-  o.max_volume = 4.18879 / target * 1.2;  // ball volume / count, TetGen's quality refinement adds some
+  o.max_volume = 4.18879 / target * 2.0;  // ball volume / count; TetGen's quality refinement adds about as many
   const int levels = std::clamp(static_cast<int>(std::lround(std::log(std::pow(target, 2.0 / 3) / 8) / std::log(4.0))), 1, 6);
   return dihedra::angles::tetrahedralize(icosphere(levels), o);
 }

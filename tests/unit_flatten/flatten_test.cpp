@@ -152,6 +152,50 @@ TEST_CASE("flatten: contradictory corner prescriptions end unconverged with the 
   for (const auto& w : r.worst) CHECK_FALSE(w.where.empty());
 }
 
+TEST_CASE("flatten: every section but the angles is carried through") {
+  auto field = noisy_ball(2, 2.0, true);
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  const auto e = topo.edges.front();
+  field.fixed_vertices.push_back({3, Eigen::Vector3d(1, 2, 3)});
+  field.face_labels.push_back({0, 1, 2, 4});
+  field.provenance = {"mesh2angles ball", "angles-edit jitter"};
+  field.unknown_chunks.push_back({"zzzz", {1, 2, 3, 4, 5, 6, 7, 8}});
+  field.theta_bound = 0.05;
+  (void)e;
+  const auto before = field;
+  const auto r = flatten::flatten(field);
+  CHECK(r.converged);
+  CHECK(field.angles != before.angles);
+  CHECK(field.tets == before.tets);
+  CHECK(*field.positions == *before.positions);
+  CHECK(field.fixed_vertices.size() == 1);
+  CHECK(field.fixed_vertices[0].position == before.fixed_vertices[0].position);
+  CHECK(field.face_labels.size() == 1);
+  CHECK(field.provenance == before.provenance);  // the tool appends its own line
+  REQUIRE(field.unknown_chunks.size() == 1);
+  CHECK(field.unknown_chunks[0].payload == before.unknown_chunks[0].payload);
+  CHECK(field.theta_bound == before.theta_bound);
+}
+
+TEST_CASE("flatten: a prescribed boundary edge sum is met in positions space") {
+  auto field = test::field_of(test::cube_mesh(3, 0.2, 4));
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  // Bend one boundary edge a little: its wheel must sum to 0.95 pi instead of pi.
+  int edge = 0;
+  while (!topo.edge_on_boundary[edge] || topo.wheel_offsets[edge + 1] - topo.wheel_offsets[edge] < 2) ++edge;
+  double sum = 0;
+  for (int k = topo.wheel_offsets[edge]; k < topo.wheel_offsets[edge + 1]; ++k)
+    sum += field.angles(topo.wheel[k].tet, topo.wheel[k].column);
+  field.edge_sums.push_back({topo.edges[edge][0], topo.edges[edge][1], sum - 0.05});
+  const auto r = flatten::flatten(field);
+  CHECK(r.solver == "gauss-newton/positions");
+  CHECK(r.converged);
+  double out = 0;
+  for (int k = topo.wheel_offsets[edge]; k < topo.wheel_offsets[edge + 1]; ++k)
+    out += field.angles(topo.wheel[k].tet, topo.wheel[k].column);
+  CHECK(out == doctest::Approx(sum - 0.05).epsilon(1e-6));
+}
+
 TEST_CASE("flatten: options are checked") {
   auto field = noisy_ball(2, 1.0, true);
   flatten::Options o;

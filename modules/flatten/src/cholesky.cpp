@@ -13,7 +13,9 @@ struct Cholesky::Impl {
   Eigen::CholmodSupernodalLLT<UpperMatrix, Eigen::Upper> llt;
 };
 
-Cholesky::Cholesky() : impl_(std::make_unique<Impl>()) {}
+Cholesky::Cholesky() : impl_(std::make_unique<Impl>()) {
+  impl_->llt.cholmod().print = 0;  // library code never prints: "not positive definite" is a result here
+}
 Cholesky::~Cholesky() = default;
 
 void Cholesky::analyze(const UpperMatrix& upper) {

@@ -135,17 +135,13 @@ std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const
     std::string why = field.positions ? detail::PositionSpace::unusable(problem, *field.positions)
                                       : "the field has no VPOS";
     if (why.empty()) {
-      // A positive immersion must also close every wheel once (no multiple covering).
-      detail::AngleEnergy probe(problem);
-      const auto start = std::make_unique<detail::PositionSpace>(problem, *field.positions);
-      DihedralAngles theta0;
-      start->evaluate(start->start(), theta0, nullptr);
-      probe.value(theta0);
-      const auto v = probe.violations();
-      if (v.max_equality() > 1e-6)
-        why = fmt::format("VPOS is not an immersion (max structural violation {:.2e})", v.max_equality());
+      // A positive immersion must also close every wheel once (no multiple covering): the
+      // rows the space drops must hold at the start.
+      auto space = std::make_unique<detail::PositionSpace>(problem, *field.positions);
+      const double defect = space->start_defect();
+      if (defect > 1e-6) why = fmt::format("VPOS is not an immersion (a structural constraint is off by {:.2e})", defect);
+      else return space;
     }
-    if (why.empty()) return std::make_unique<detail::PositionSpace>(problem, *field.positions);
     if (o.space == Space::positions) throw InvalidInput("flatten: --space positions: " + why);
     notes.push_back("positions not used: " + why);
   }
@@ -161,9 +157,16 @@ std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const
 }
 
 Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, DihedralAngles& theta, const Options& o,
-                         Recorder& rec) {
+                         Recorder& rec, std::vector<std::string>& notes) {
   Outcome out;
   detail::GaussNewton gn(problem, space);
+  // The edge rows of the lengths system couple whole wheels: conjugate gradients make no
+  // headway on it (the penalty rows weigh 1e6 more than the objective), so without an
+  // affordable factorization the angle-space method is the faster choice.
+  if (space.name() == "lengths" && !gn.direct() && o.space == Space::automatic) {
+    notes.push_back(fmt::format("lengths not used: its factorization would take {:.0f} GFlop", gn.factor_flops() / 1e9));
+    return out;
+  }
   detail::GaussNewtonSettings s;
   if (o.max_iterations > 0) s.max_iterations = o.max_iterations;
   Eigen::VectorXd z = space.start();
@@ -209,13 +212,11 @@ Report flatten(format::AngleField& field, const Options& o) {
     outcome = run_lbfgs(problem, theta, o, rec, 1);
   } else {
     auto space = choose_space(problem, o, report.notes);
-    if (space) {
-      report.solver = "gauss-newton/" + space->name();
-      outcome = run_gauss_newton(problem, *space, theta, o, rec);
-    }
+    if (space) outcome = run_gauss_newton(problem, *space, theta, o, rec, report.notes);
+    if (outcome.phases > 0) report.solver = "gauss-newton/" + space->name();
     if (!outcome.converged) {
       // No usable space, or it ran out of phases: the angle-space method finishes the job.
-      if (space) report.notes.push_back("gauss-newton did not reach the tolerance; continuing with lbfgs");
+      if (outcome.phases > 0) report.notes.push_back("gauss-newton did not reach the tolerance; continuing with lbfgs");
       report.solver += report.solver.empty() ? "lbfgs" : "+lbfgs";
       outcome = run_lbfgs(problem, theta, o, rec, outcome.phases + 1);
     }

@@ -4,8 +4,6 @@
 #include <dihedra/core/errors.hpp>
 
 #include <algorithm>
-#include <cstdio>  // TRACE
-#include <cstdlib>  // TRACE
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -285,7 +283,6 @@ PhaseOutcome GaussNewton::run_phase(Eigen::VectorXd& z, const DihedralAngles& ta
       break;
     }
     ++out.iterations;
-    if (std::getenv("DIHEDRA_TRACE")) std::fprintf(stderr, "   lambda %.2e factorizations %d cg %d\n", lambda, factorizations_, last_cg_iterations_);  // TRACE
     const double decrease = E - E_new;
     E = E_new;
     if (monitor && monitor(out.iterations, E)) break;

@@ -47,6 +47,7 @@ public:
   angles::Violations violations() const { return violations_of(problem_, c_, d_); }
   double factor_nonzeros() const { return chol_.factor_nonzeros(); }
   bool direct() const { return direct_; }
+  double factor_flops() const { return chol_.factor_flops(); }
   int last_cg_iterations() const { return last_cg_iterations_; }
   int factorizations() const { return factorizations_; }
 

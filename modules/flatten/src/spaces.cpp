@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <limits>
 
 namespace dihedra::flatten::detail {
 
@@ -31,6 +32,19 @@ std::string PositionSpace::unusable(const Problem& problem, const Positions& V) 
     if (!(signed_volume(V, T.row(t).transpose()) > 0)) ++inverted;
   if (inverted > 0) return fmt::format("VPOS has {} inverted or flat tets", inverted);
   return "";
+}
+
+double PositionSpace::start_defect() const {
+  DihedralAngles theta;
+  if (!evaluate(start_, theta, nullptr)) return std::numeric_limits<double>::infinity();
+  Eigen::VectorXd c, d;
+  problem_.constraints().evaluate(theta, c, d);
+  double defect = 0;
+  for (Eigen::Index r = 0; r < c.size(); ++r)
+    if (!keeps(problem_.equality_rows()[r])) defect = std::max(defect, std::abs(c[r]));
+  for (Eigen::Index r = 0; r < d.size(); ++r)
+    if (!keeps(problem_.inequality_rows()[r])) defect = std::max(defect, -d[r]);
+  return defect;
 }
 
 void PositionSpace::tet_unknowns(int t, int* out) const {

@@ -43,6 +43,9 @@ public:
   const Eigen::VectorXd& start() const override { return start_; }
   /// Reason the positions cannot serve as an immersion, or "" when they can.
   static std::string unusable(const Problem& problem, const Positions& positions);
+  /// Largest violation, at the start, of the rows this space drops (rounding level for an
+  /// immersion; 2 pi or more where a wheel wraps twice).
+  double start_defect() const;
 private:
   const Problem& problem_;
   Eigen::VectorXd start_;

@@ -14,9 +14,10 @@ namespace dihedra::flatten {
 /// Which minimizer of energy (6). Both minimize the same energy with the same phases and stop
 /// on the same threshold; they differ only in the unknowns and the steps.
 enum class Solver {
-  /// Gauss-Newton / Levenberg-Marquardt with a sparse Cholesky factorization whose symbolic
-  /// analysis is computed once. Unknowns: vertex positions when the field carries a usable
-  /// immersion (VPOS), else log edge lengths, else (fallback) the angles themselves.
+  /// Levenberg-Marquardt on reduced unknowns (see Space): sparse Cholesky (CHOLMOD, symbolic
+  /// analysis once, the last factor preconditioning CG on the next system) or, for systems
+  /// too large to factor, Jacobi-preconditioned CG. Continues with lbfgs when no reduced
+  /// space applies or it does not reach the tolerance.
   gauss_newton,
   /// The paper's method, kept as the reference: L-BFGS (memory 8) on the angles, diagonal
   /// preconditioner, strong Wolfe line search (Sec. 3 "Optimization").
@@ -25,8 +26,8 @@ enum class Solver {
 
 /// Unknowns of the Gauss-Newton solver (ignored by lbfgs).
 enum class Space {
-  automatic,  ///< positions if usable, else lengths
-  positions,  ///< #V x 3 positions starting at VPOS; needs a positively oriented VPOS
+  automatic,  ///< positions if usable, else lengths when its factorization is affordable, else lbfgs
+  positions,  ///< #V x 3 positions starting at VPOS; needs VPOS to be an immersion (InvalidInput otherwise)
   lengths,    ///< log of one length per mesh edge (cell + facet constraints hold by construction)
 };
 
@@ -50,10 +51,11 @@ struct Options {
   /// Angle bound theta_b of Eq. (5). < 0: the field's BNDS value, else 0.1 rad (Table 2);
   /// 0 disables the bound inequalities.
   double theta_bound = -1;
-  /// Stop when every constraint holds to this (|c| for equalities, max(0, -d) for inequalities).
+  /// Stop when every constraint holds to this (|c| for equalities, max(0, -d) for inequalities);
+  /// a tenth of the 1e-6 the reconstruction figures ask for.
   double tolerance = 1e-7;
   int max_phases = 12;          ///< the paper needed 2-3 ("A solution is usually attained after two or three phases")
-  /// Iteration cap per phase; 0 = solver default (lbfgs 2000 as Table 2's "2 x 2k", gauss_newton 60).
+  /// Iteration cap per phase; 0 = solver default (lbfgs 2000 as Table 2's "2 x 2k", gauss_newton 100).
   int max_iterations = 0;
   int lbfgs_memory = 8;         ///< Sec. 3: "a memory of eight iterations"
   /// Called after every iteration (also recorded in Report::history).
@@ -87,7 +89,8 @@ struct Report {
 /// Flatten the angles of `field` in place: solve problem (5) by the multi-phase penalty method
 /// of Sec. 3 (energy (6), Theta* reset after each phase) until every constraint holds to
 /// options.tolerance. Structural constraints (cell, facet, edge = 2 pi on interior edges) plus
-/// the field's prescriptions (ESUM, CANG) and theta_b <= theta <= pi - theta_b.
+/// the field's prescriptions (ESUM, CANG) and theta_b <= theta <= pi - theta_b. Deterministic
+/// for a given input and options.
 /// @param[in,out] field  angles replaced by the result; every other section is untouched
 /// @throw dihedra::InvalidInput when the mesh is not valid (build_topology) or a prescription
 ///        cannot be met (prescriptions_of: unknown edge/corner, sum not below |T_e| pi)
