@@ -44,7 +44,9 @@ int main(int argc, char** argv) {
       dihedra::format::AngleField field = dihedra::angles::angle_field_of(mesh);
       if (regular) dihedra::apps::make_regular(field);
       else dihedra::apps::jitter(field, degrees, 1);
-      const auto r = dihedra::flatten::flatten(field);
+      dihedra::flatten::Options o;
+      o.immersion = dihedra::reconstruct::positions_for_flattening;  // as angles-flatten does
+      const auto r = dihedra::flatten::flatten(field, o);
       const double violation = std::max(r.violations.max_equality(), r.violations.max_inequality());
       const auto rec = dihedra::reconstruct::reconstruct(field);
       const double err = (dihedra::angles::dihedral_angles(rec.V, field.tets) - field.angles).cwiseAbs().maxCoeff() *

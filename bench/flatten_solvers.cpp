@@ -12,6 +12,7 @@
 #include <dihedra/apps/edit.hpp>
 #include <dihedra/flatten/flatten.hpp>
 #include <dihedra/format/mesh_io.hpp>
+#include <dihedra/reconstruct/reconstruct.hpp>
 
 #include <fmt/core.h>
 
@@ -30,6 +31,7 @@ Run run(dihedra::format::AngleField field, dihedra::flatten::Solver solver, doub
   dihedra::flatten::Options o;
   o.solver = solver;
   o.tolerance = tol;
+  o.immersion = dihedra::reconstruct::positions_for_flattening;  // as angles-flatten does (unused by lbfgs)
   int last_phase = 0;
   o.on_progress = [&last_phase](const dihedra::flatten::Progress& p) {
     if (p.phase != last_phase || p.total_iterations % 500 == 0)

@@ -12,6 +12,7 @@
 #include <doctest/doctest.h>
 
 #include <numbers>
+#include <optional>
 
 using namespace dihedra;
 using flatten::Solver;
@@ -86,6 +87,57 @@ TEST_CASE("flatten: connectivity shape of a ball converges") {
   CHECK(r.converged);
   CHECK(max_violation(r) < 1e-7);
   CHECK(field.angles.minCoeff() >= 0.1 - 1e-7);
+}
+
+TEST_CASE("flatten: the immersion hook moves a field without VPOS to positions space") {
+  const TetMesh mesh = test::ball_mesh(3);
+  auto field = test::field_of(mesh);
+  field.positions.reset();
+  field.angles.setConstant(std::acos(1.0 / 3));
+  const auto lengths_field = field;
+  flatten::Options o;
+  int calls = 0;
+  // The source positions are an immersion whatever the angles: the hook's first answer is taken.
+  o.immersion = [&](const format::AngleField& f) {
+    ++calls;
+    CHECK(f.angles.rows() == mesh.T.rows());
+    return std::optional<Positions>(mesh.V);
+  };
+  const auto r = flatten::flatten(field, o);
+  CHECK(calls == 1);
+  CHECK(r.solver == "gauss-newton/positions");
+  CHECK(r.converged);
+  CHECK(max_violation(r) < 1e-7);
+  // Same problem as the lengths space solves: the minimum found is no worse.
+  auto other = lengths_field;
+  flatten::Options l;
+  l.space = flatten::Space::lengths;
+  const auto rl = flatten::flatten(other, l);
+  MESSAGE("positions via hook f " << r.distance << " (" << r.seconds << " s); lengths f " << rl.distance << " (" << rl.seconds << " s)");
+  CHECK(r.distance <= rl.distance * 1.01);
+}
+
+TEST_CASE("flatten: an immersion hook that never helps falls back to the angle-space method") {
+  auto field = noisy_ball(2, 2.0, false);
+  flatten::Options o;
+  o.immersion_attempts = 3;
+  int calls = 0;
+  const TetMesh mesh = test::ball_mesh(2);
+  o.immersion = [&](const format::AngleField&) {
+    ++calls;
+    Positions mirrored = mesh.V;
+    mirrored.col(0) *= -1;  // every tet negative: never an immersion
+    return std::optional<Positions>(mirrored);
+  };
+  const auto r = flatten::flatten(field, o);
+  CHECK(calls == 3);
+  CHECK(r.solver == "lbfgs");
+  CHECK(r.converged);
+  CHECK(max_violation(r) < 1e-7);
+  bool explained = false;
+  for (const auto& n : r.notes) explained = explained || n.find("no immersion after") != std::string::npos;
+  CHECK(explained);
+  CHECK(r.history.front().phase == 0);  // the warm-up is recorded as phase 0
 }
 
 TEST_CASE("flatten: every accepted iteration is recorded") {

@@ -32,7 +32,9 @@ struct Outcome {
 /// Flatten `field` with the default solver, reconstruct, and measure.
 Outcome flatten_and_reconstruct(format::AngleField field) {
   Outcome o;
-  const auto r = flatten::flatten(field);
+  flatten::Options options;
+  options.immersion = reconstruct::positions_for_flattening;  // as angles-flatten does
+  const auto r = flatten::flatten(field, options);
   o.converged = r.converged;
   o.violation = std::max(r.violations.max_equality(), r.violations.max_inequality());
   o.seconds = r.seconds;

@@ -1,1 +1,1 @@
-dihedra_add_tool(angles-flatten SOURCES main.cpp DEPS dihedra::flatten dihedra::format)
+dihedra_add_tool(angles-flatten SOURCES main.cpp DEPS dihedra::flatten dihedra::reconstruct dihedra::format)

@@ -5,6 +5,7 @@
 
 #include <dihedra/core/file_io.hpp>
 #include <dihedra/flatten/flatten.hpp>
+#include <dihedra/reconstruct/reconstruct.hpp>
 
 #include <numbers>
 
@@ -34,6 +35,7 @@ void write_stats(const std::string& path, const fl::Report& r, const fl::Options
   s.set("solver", r.solver);
   s.set("converged", V{r.converged});
   s.set("phases", r.phases);
+  for (std::size_t i = 0; i < r.notes.size(); ++i) s.set(fmt::format("notes.{}", i), r.notes[i]);
   s.set("iterations", r.iterations);
   s.set("seconds", V{r.seconds});
   s.set("options.theta_b", V{r.theta_bound});
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
   cli::set_program("angles-flatten");
   fl::Options opt;
   std::string in = "-", out = "-", log_path, stats_path;
-  bool best_effort = false;
+  bool best_effort = false, no_immersion = false;
   CLI::App app{"angles-flatten: the nearest angle field (Eq. 5) that a tet mesh immersed in R^3 can realize"};
   app.add_option("input", in, "angle field (.daf); '-' reads stdin")->capture_default_str();
   app.add_option("-o,--output", out, "flattened field; '-' writes stdout")->capture_default_str();
@@ -66,12 +68,14 @@ int main(int argc, char** argv) {
   app.add_option("--max-phases", opt.max_phases, "phases (Theta* resets) at most")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--max-iter", opt.max_iterations, "iterations per phase [lbfgs 2000, gn 100]")->check(CLI::PositiveNumber);
   app.add_option("--lbfgs-memory", opt.lbfgs_memory, "L-BFGS memory")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_flag("--no-immersion", no_immersion, "without a usable VPOS, do not look for an immersion by reconstruction (lengths space / lbfgs instead)");
   app.add_flag("--best-effort", best_effort, "write the best solution (with a warning) even if the tolerance is not met");
   app.add_option("--log", log_path, "write the convergence history (Figure 1) as CSV");
   app.add_option("--stats", stats_path, "write a JSON summary");
   return cli::run(app, argc, argv, [&] {
     auto field = dihedra::format::read_angle_field(in);
     opt.on_progress = progress_printer();
+    if (!no_immersion) opt.immersion = dihedra::reconstruct::positions_for_flattening;  // Sec. 4 as the hook
     const fl::Report rep = fl::flatten(field, opt);
     for (const auto& n : rep.notes) cli::note("{}", n);
     if (!log_path.empty()) {

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 namespace dihedra::flatten {
 
@@ -127,24 +128,8 @@ Outcome run_lbfgs(const Problem& problem, DihedralAngles& theta, const Options& 
 
 // ---- Gauss-Newton in a reduced space ------------------------------------------------------
 
-/// The reduced space to use, or nullptr (with the reason in `notes`) when none applies.
-std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const Options& o,
-                                                   std::vector<std::string>& notes) {
-  const auto& field = problem.field();
-  if (o.space != Space::lengths) {
-    std::string why = field.positions ? detail::PositionSpace::unusable(problem, *field.positions)
-                                      : "the field has no VPOS";
-    if (why.empty()) {
-      // A positive immersion must also close every wheel once (no multiple covering): the
-      // rows the space drops must hold at the start.
-      auto space = std::make_unique<detail::PositionSpace>(problem, *field.positions);
-      const double defect = space->start_defect();
-      if (defect > 1e-6) why = fmt::format("VPOS is not an immersion (a structural constraint is off by {:.2e})", defect);
-      else return space;
-    }
-    if (o.space == Space::positions) throw InvalidInput("flatten: --space positions: " + why);
-    notes.push_back("positions not used: " + why);
-  }
+/// Log-length space (any manifold mesh), or nullptr with the reason in `notes`.
+std::unique_ptr<detail::ReducedSpace> length_space(const Problem& problem, std::vector<std::string>& notes) {
   if (!problem.topology().report.manifold) {
     notes.push_back("lengths not used: the mesh is not manifold");
     return nullptr;
@@ -154,6 +139,75 @@ std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const
     notes.push_back(fmt::format("lengths start: {:.0f}% of the fitted lengths kept to keep every tet valid",
                                 100 * space->start_fraction()));
   return space;
+}
+
+/// Positions space on `V` when V is an immersion of the mesh: every tet positive and, since a
+/// positive map may still cover a wheel twice, every row the space drops holding at V.
+/// nullptr with the reason in `why` otherwise.
+std::unique_ptr<detail::PositionSpace> immersion_space(const Problem& problem, const Positions& V, std::string& why) {
+  why = detail::PositionSpace::unusable(problem, V);
+  if (!why.empty()) return nullptr;
+  auto space = std::make_unique<detail::PositionSpace>(problem, V);
+  const double defect = space->start_defect();
+  if (defect <= 1e-6) return space;
+  why = fmt::format("not an immersion (a structural constraint is off by {:.2e})", defect);
+  return nullptr;
+}
+
+/// The reduced space to use, or nullptr (with the reason in `notes`) when none applies.
+std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const Options& o,
+                                                   std::vector<std::string>& notes) {
+  const auto& field = problem.field();
+  if (o.space != Space::lengths) {
+    std::string why = "the field has no VPOS";
+    if (field.positions)
+      if (auto space = immersion_space(problem, *field.positions, why)) return space;
+    if (o.space == Space::positions) throw InvalidInput("flatten: --space positions: VPOS: " + why);
+    notes.push_back("positions not used: VPOS: " + why);
+    if (o.immersion) return nullptr;  // flatten() looks for one by the immersion hook first
+  }
+  return length_space(problem, notes);
+}
+
+/// Sec. 3 in angle space until the immersion hook (in practice the spectral reconstruction of
+/// Sec. 4) returns positions that are an immersion: even far from feasible angles, the
+/// least-squares gluing of Sec. 4 is nearly one (regular angles on sphere_ipc_7k: 50 of 6851
+/// tets inverted), and a few L-BFGS iterations remove what is left. The warm-up minimizes E
+/// with Theta* the input, so it is part of phase 1, recorded as phase 0.
+std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, DihedralAngles& theta, const Options& o,
+                                                      Recorder& rec, std::vector<std::string>& notes) {
+  detail::AngleEnergy energy(problem);
+  AngleFunction fn(energy, problem.n_tets());
+  detail::LbfgsSettings s;
+  s.memory = o.lbfgs_memory;
+  format::AngleField probe = problem.field();
+  int burst = 0;
+  std::string why;
+  for (int attempt = 0; attempt < o.immersion_attempts; ++attempt) {
+    if (attempt > 0) {
+      burst = attempt == 1 ? 25 : 2 * burst;  // 25, 50, 100, ... iterations between attempts
+      s.max_iterations = burst;
+      Eigen::VectorXd x = detail::as_vector(theta);
+      int iteration = rec.total_iterations;
+      const auto monitor = [&](int, const Eigen::VectorXd& xk, double E) {
+        ++rec.total_iterations;
+        detail::as_vector(theta) = xk;
+        rec.record(0, rec.total_iterations - iteration, E, theta, energy.violations());
+        return false;
+      };
+      detail::minimize_lbfgs(fn, x, s, monitor);
+      detail::as_vector(theta) = x;
+    }
+    probe.angles = theta;
+    const std::optional<Positions> V = o.immersion(probe);
+    if (!V) { why = "the hook returned none"; continue; }
+    if (auto space = immersion_space(problem, *V, why)) {
+      notes.push_back(fmt::format("positions from the immersion hook after {} angle-space iterations", rec.total_iterations));
+      return space;
+    }
+  }
+  notes.push_back(fmt::format("no immersion after {} angle-space iterations (last: {})", rec.total_iterations, why));
+  return nullptr;
 }
 
 Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, DihedralAngles& theta, const Options& o,
@@ -211,7 +265,8 @@ Report flatten(format::AngleField& field, const Options& o) {
     report.solver = "lbfgs";
     outcome = run_lbfgs(problem, theta, o, rec, 1);
   } else {
-    auto space = choose_space(problem, o, report.notes);
+    std::unique_ptr<detail::ReducedSpace> space = choose_space(problem, o, report.notes);
+    if (!space && o.immersion && o.space != Space::lengths) space = find_immersion(problem, theta, o, rec, report.notes);
     if (space) outcome = run_gauss_newton(problem, *space, theta, o, rec, report.notes);
     if (outcome.phases > 0) report.solver = "gauss-newton/" + space->name();
     if (!outcome.converged) {

@@ -283,3 +283,17 @@ Result reconstruct(const format::AngleField& field, const Options& options) {
 }
 
 } // namespace dihedra::reconstruct
+
+namespace dihedra::reconstruct {
+
+std::optional<Positions> positions_for_flattening(const format::AngleField& field) {
+  try {
+    Options o;
+    o.fit_source = false;  // flatten works up to a similarity: placement is wasted work
+    return reconstruct(field, o).V;
+  } catch (const Error&) {
+    return std::nullopt;  // "no immersion yet", not a failure of the caller
+  }
+}
+
+} // namespace dihedra::reconstruct

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,7 +34,7 @@ enum class Space {
 
 /// One line of the convergence history (the data of Figure 1).
 struct Progress {
-  int phase = 0;         ///< 1-based
+  int phase = 0;         ///< 1-based; 0 = angle-space warm-up before an immersion was found (part of phase 1)
   int iteration = 0;     ///< within the phase, 0 = start of the phase
   int total_iterations = 0;
   double seconds = 0;    ///< since flatten() started
@@ -58,6 +59,14 @@ struct Options {
   /// Iteration cap per phase; 0 = solver default (lbfgs 2000 as Table 2's "2 x 2k", gauss_newton 100).
   int max_iterations = 0;
   int lbfgs_memory = 8;         ///< Sec. 3: "a memory of eight iterations"
+  /// Positions whose dihedral angles approximate those of the given field (same mesh), or none.
+  /// In practice the spectral reconstruction of Sec. 4, wired in by the caller (flatten does
+  /// not depend on the reconstruct module; angles-flatten passes reconstruct::reconstruct).
+  /// Used by gauss_newton when the field carries no usable immersion (connectivity shapes,
+  /// tangled or compressed inputs): the angle-space method runs in short bursts until the
+  /// hook's positions are an immersion, then Gauss-Newton continues in positions space.
+  std::function<std::optional<Positions>(const format::AngleField&)> immersion;
+  int immersion_attempts = 8;   ///< hook calls at most: after 0, 25, 50, 100, ... L-BFGS iterations
   /// Called after every iteration (also recorded in Report::history).
   std::function<void(const Progress&)> on_progress;
 };

@@ -4,6 +4,7 @@
 #include <dihedra/core/tet_mesh.hpp>        // Positions (#V x 3), TetIndices (#T x 4)
 #include <dihedra/format/angle_field.hpp>   // AngleField: #T x 6 radians + optional chunks
 
+#include <optional>
 #include <string>
 
 namespace dihedra::reconstruct {
@@ -68,5 +69,11 @@ struct Result {
 /// @pre  the field passes format::validate; one face-connected component (spectral, greedy)
 /// @throw dihedra::InvalidInput on a broken precondition, dihedra::SolverError when CHOLMOD fails
 [[nodiscard]] Result reconstruct(const format::AngleField& field, const Options& options = {});
+
+/// Positions from `field`'s angles as they are (not yet flattened), for the immersion hook of
+/// flatten::Options: the spectral reconstruction in its own frame, or none when it fails.
+/// Even far from feasible angles the least-squares gluing is nearly an immersion, which lets
+/// flattening continue in positions space (modules/flatten).
+[[nodiscard]] std::optional<Positions> positions_for_flattening(const format::AngleField& field);
 
 } // namespace dihedra::reconstruct
