@@ -32,6 +32,8 @@ function(dihedra_add_test name)
   set_target_properties(test_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   add_test(NAME ${name} COMMAND test_${name})
   set_tests_properties(${name} PROPERTIES
-    ENVIRONMENT "DIHEDRA_SHARED_DATA=${DIHEDRA_SHARED_DATA};DIHEDRA_BIN=${PROJECT_BINARY_DIR}/bin;DIHEDRA_SOURCE=${PROJECT_SOURCE_DIR}"
+    # ctest -j runs suites side by side, each with OpenMP threads: passive waiting keeps idle
+    # threads from spinning on cores another suite needs.
+    ENVIRONMENT "DIHEDRA_SHARED_DATA=${DIHEDRA_SHARED_DATA};DIHEDRA_BIN=${PROJECT_BINARY_DIR}/bin;DIHEDRA_SOURCE=${PROJECT_SOURCE_DIR};OMP_WAIT_POLICY=PASSIVE"
     LABELS "${T_LABELS}")
 endfunction()

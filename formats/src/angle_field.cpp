@@ -63,6 +63,7 @@ void validate(const AngleField& f, const std::string& name) {
   run(check_fixed_vertices(f.fixed_vertices, f.n_vertices));
   run(check_face_labels(f.face_labels, f.n_vertices));
   run(check_provenance(f.provenance));
+  if (f.similarity) run(check_similarity(*f.similarity, f.n_vertices));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -70,10 +71,10 @@ void validate(const AngleField& f, const std::string& name) {
 
 namespace {
 
-Bytes header_bytes(std::uint64_t n_vertices, std::uint64_t n_tets) {
+Bytes header_bytes(std::uint64_t n_vertices, std::uint64_t n_tets, std::uint16_t minor) {
   Bytes h(kMagic.begin(), kMagic.end());
   put_u16(h, kAngleFieldMajor);
-  put_u16(h, kAngleFieldMinor);
+  put_u16(h, minor);
   put_u32(h, 0);  // flags: none defined in 1.x
   put_u64(h, n_vertices);
   put_u64(h, n_tets);
@@ -149,6 +150,18 @@ Bytes encode_face_labels(const std::vector<FaceLabel>& labels) {
   return b;
 }
 
+/// simt: fixed part, weights, then the reference positions when present.
+Bytes encode_similarity(const Similarity& s) {
+  Bytes b;
+  put_u32(b, static_cast<std::uint32_t>(s.weights.size()));
+  put_u32(b, s.reference ? kSimilarityHasReference : 0);
+  for (int k = 0; k < 3; ++k) put_f64(b, s.centroid[k]);
+  put_f64(b, s.volume);
+  for (const double w : s.weights) put_f64(b, w);
+  if (s.reference) put_f64_array(b, s.reference->data(), static_cast<std::size_t>(s.reference->size()));
+  return b;
+}
+
 Bytes encode_provenance(const std::vector<std::string>& lines) {
   Bytes b;
   for (std::size_t i = 0; i < lines.size(); ++i) {
@@ -195,7 +208,10 @@ private:
 void write_angle_field(std::ostream& out, const AngleField& f, const std::string& name) {
   validate(f, name);
   StreamWriter w(out, name);
-  const Bytes header = header_bytes(f.n_vertices, static_cast<std::uint64_t>(f.tets.rows()));
+  // The smallest minor that defines every chunk written (spec section 9): fields without
+  // simt stay byte for byte what a 1.0 writer produced.
+  const std::uint16_t minor = f.similarity ? kSimilarityMinor : 0;
+  const Bytes header = header_bytes(f.n_vertices, static_cast<std::uint64_t>(f.tets.rows()), minor);
   w.bytes(header);
   // Chunk order of the spec ("Stream structure"): required, then optional, then carried.
   w.chunk("TETS", tets_payload(f.tets));
@@ -211,6 +227,7 @@ void write_angle_field(std::ostream& out, const AngleField& f, const std::string
   if (!f.fixed_vertices.empty()) w.chunk("FIXV", encode_fixed_vertices(f.fixed_vertices));
   if (!f.face_labels.empty()) w.chunk("PLAB", encode_face_labels(f.face_labels));
   if (!f.provenance.empty()) w.chunk("hist", encode_provenance(f.provenance));
+  if (f.similarity) w.chunk("simt", encode_similarity(*f.similarity));
   for (const auto& c : f.unknown_chunks) w.chunk(c.tag, Payload(c.payload.data(), c.payload.size()));
   Bytes end;
   put_u32(end, crc32_of(header.data(), header.size()));
@@ -530,12 +547,39 @@ private:
         f.provenance.push_back(std::move(line));
         break;
       }
+      case Kind::simt: decode_similarity(tag, b, at, f); break;
       case Kind::TETS:
       case Kind::ANGL:
       case Kind::vpos:
       case Kind::END: break;  // decode_array / the caller
       case Kind::unknown: f.unknown_chunks.push_back({tag, b}); break;
     }
+  }
+
+  /// simt: the size must be what n_weights and the flags say, then the rules of the chunk.
+  void decode_similarity(const std::string& tag, const Bytes& b, std::uint64_t at, AngleField& f) const {
+    const std::uint8_t* p = b.data();
+    const std::uint32_t n = get_u32(p), flags = get_u32(p + kOffSimilarityFlags);
+    if (n == 0 || n > kMaxSimilarityWeights)
+      fail(at, fmt::format("chunk {}: n_weights {} is not in 1..{}", tag, n, kMaxSimilarityWeights));
+    if (flags & ~kSimilarityHasReference)
+      fail(at + kOffSimilarityFlags, fmt::format("chunk {}: reserved flag bits {:#010x} are set (only bit 0 is defined)", tag, flags));
+    const bool has_reference = flags & kSimilarityHasReference;
+    const std::uint64_t want = kSimilarityFixed + 8u * n + (has_reference ? kPositionRecord * f.n_vertices : 0);
+    if (b.size() != want)
+      fail(at - kChunkHeaderSize + kOffPayloadSize,
+           fmt::format("chunk {}: payload_size {} is not 40 + 8 x {} weights{} = {}", tag, b.size(), n,
+                       has_reference ? " + 24 x n_vertices" : "", want));
+    Similarity& s = f.similarity.emplace();  // built in place (a thrown error discards the field)
+    for (int k = 0; k < 3; ++k) s.centroid[k] = get_f64(p + kOffSimilarityCentroid + 8u * k);
+    s.volume = get_f64(p + kOffSimilarityVolume);
+    s.weights.resize(n);
+    get_f64_array(p + kSimilarityFixed, n, s.weights.data());
+    if (has_reference) {
+      s.reference.emplace(static_cast<Eigen::Index>(f.n_vertices), 3);
+      get_f64_array(p + kSimilarityFixed + 8u * n, static_cast<std::size_t>(s.reference->size()), s.reference->data());
+    }
+    raise(check_similarity(s, f.n_vertices), at, tag);
   }
 
   std::istream& in_;

@@ -108,6 +108,7 @@ private:
       case Kind::FIXV: return "fixed vertices";
       case Kind::PLAB: return "polycube face labels";
       case Kind::hist: return "provenance";
+      case Kind::simt: return "similarity after reconstruction";
       case Kind::END: return "end of field";
       case Kind::unknown: return "unknown, carried through";
     }
@@ -183,6 +184,7 @@ private:
           size -= piece;
         }
         break;
+      case Kind::simt: similarity(size); break;
       case Kind::END:
         if (size != kEndRecord) return;
         line(4, fmt::format("header crc32 = {:08x} ({})", u32(), u32() == header_crc_ ? "ok" : "MISMATCH"));
@@ -190,6 +192,25 @@ private:
         break;
       case Kind::unknown: raw(size, "payload"); break;
     }
+  }
+
+  /// simt: the fixed part, the weights, the reference positions (as records); a payload whose
+  /// size disagrees with its counts is left to the caller's raw dump.
+  void similarity(std::uint64_t size) {
+    if (size < kSimilarityFixed) return;
+    const std::uint32_t n = u32(0), flags = u32(kOffSimilarityFlags);
+    line(4, fmt::format("n_weights = {}", n));
+    line(4, fmt::format("flags = {:#010x}{}", flags, flags & kSimilarityHasReference ? " (reference positions)" : ""));
+    for (int k = 0; k < 3; ++k) line(8, fmt::format("centroid {} = {}", "xyz"[k], f64()));
+    line(8, fmt::format("volume = {}", f64()));
+    const std::uint64_t rest = size - kSimilarityFixed;
+    if (8u * std::uint64_t{n} > rest) return;
+    for (std::uint32_t i = 0; i < n; ++i) line(8, fmt::format("weight {} = {}", i, f64()));
+    const std::uint64_t positions = rest - 8u * n;
+    if (!(flags & kSimilarityHasReference) || positions % kPositionRecord != 0) return;
+    records(positions, kPositionRecord, [&](std::uint64_t v) {
+      for (int k = 0; k < 3; ++k) line(8, fmt::format("reference {} {} = {}", v, "xyz"[k], f64()));
+    });
   }
 
   std::string escaped(std::size_t k) const {

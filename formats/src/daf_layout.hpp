@@ -35,23 +35,34 @@ inline constexpr std::uint64_t kMaxHistBytes = std::uint64_t{1} << 24;      // 1
 inline constexpr std::uint64_t kMaxAncillaryBytes = std::uint64_t{1} << 40; // any unknown chunk
 
 // --- Chunk catalogue (spec section "Chunk catalogue"), in the order our writer emits ---
-enum class Kind { TETS, ANGL, vpos, ESUM, CANG, BNDS, FIXV, PLAB, hist, END, unknown };
+enum class Kind { TETS, ANGL, vpos, ESUM, CANG, BNDS, FIXV, PLAB, hist, simt, END, unknown };
 
 /// Record sizes in bytes (0 = free-form payload).
 inline constexpr std::uint64_t kTetRecord = 16, kAngleRecord = 48, kPositionRecord = 24,
                                kEdgeSumRecord = 16, kCornerAngleRecord = 24, kBoundRecord = 8,
                                kFixedVertexRecord = 32, kFaceLabelRecord = 16, kEndRecord = 8;
 
+/// simt (version 1.1): a fixed part (n_weights u32, flags u32, centroid 3 f64, volume f64),
+/// then n_weights f64, then #V x 3 f64 reference positions when flag bit 0 is set.
+inline constexpr std::uint64_t kSimilarityFixed = 40, kOffSimilarityFlags = 4, kOffSimilarityCentroid = 8,
+                               kOffSimilarityVolume = 32;
+inline constexpr std::uint32_t kMaxSimilarityWeights = 65535;
+inline constexpr std::uint32_t kSimilarityHasReference = 1;  ///< flag bit 0; the other bits are reserved
+/// Minor version that introduced simt (the writer writes 1.0 when a field has none).
+inline constexpr std::uint16_t kSimilarityMinor = 1;
+/// Tolerance of the weights' sum (they sum to 1).
+inline constexpr double kWeightSumTolerance = 1e-9;
+
 struct KnownChunk {
   Kind kind;
   std::string_view tag;
   bool required;
 };
-inline constexpr std::array<KnownChunk, 10> kKnownChunks{{
+inline constexpr std::array<KnownChunk, 11> kKnownChunks{{
     {Kind::TETS, "TETS", true}, {Kind::ANGL, "ANGL", true}, {Kind::vpos, "vpos", false},
     {Kind::ESUM, "ESUM", false}, {Kind::CANG, "CANG", false}, {Kind::BNDS, "BNDS", false},
     {Kind::FIXV, "FIXV", false}, {Kind::PLAB, "PLAB", false}, {Kind::hist, "hist", false},
-    {Kind::END, "END ", true}}};
+    {Kind::simt, "simt", false}, {Kind::END, "END ", true}}};
 
 inline Kind kind_of(std::string_view tag) {
   for (const auto& k : kKnownChunks)
@@ -140,6 +151,15 @@ inline std::optional<std::string> size_problem(Kind kind, std::uint64_t size, st
     case Kind::hist:
       if (size <= kMaxHistBytes) return std::nullopt;
       return fmt::format("payload_size {} exceeds the limit {} bytes", size, kMaxHistBytes);
+    case Kind::simt: {
+      // The exact size depends on n_weights and the flags inside the payload (checked once
+      // read); here only the bounds, so a corrupt size never allocates much.
+      const std::uint64_t max = kSimilarityFixed + 8 * std::uint64_t{kMaxSimilarityWeights} + kPositionRecord * n_vertices;
+      if (size < kSimilarityFixed + 8) return fmt::format("payload_size {} is below {} (one weight)", size, kSimilarityFixed + 8);
+      if (size % 8 != 0) return fmt::format("payload_size {} is not a multiple of 8", size);
+      if (size > max) return fmt::format("payload_size {} exceeds the limit {} (65535 weights and n_vertices positions)", size, max);
+      return std::nullopt;
+    }
     case Kind::unknown:
       if (size <= kMaxAncillaryBytes) return std::nullopt;
       return fmt::format("payload_size {} exceeds the limit {} bytes", size, kMaxAncillaryBytes);

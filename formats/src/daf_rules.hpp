@@ -141,6 +141,35 @@ inline Check check_face_labels(const std::vector<FaceLabel>& labels, std::uint64
   return std::nullopt;
 }
 
+/// simt (section 6.11): counts, a positive finite volume, weights that are >= 0 and sum to 1,
+/// finite coordinates. Bytes are those of the payload layout (daf_layout.hpp).
+inline Check check_similarity(const Similarity& s, std::uint64_t n_vertices) {
+  const std::size_t n = s.weights.size();
+  if (n == 0 || n > kMaxSimilarityWeights)
+    return Problem{0, fmt::format("n_weights {} is not in 1..{}", n, kMaxSimilarityWeights)};
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(s.centroid[k]))
+      return Problem{kOffSimilarityCentroid + 8u * k, fmt::format("centroid {} is not finite", "xyz"[k])};
+  if (!std::isfinite(s.volume) || !(s.volume > 0))
+    return Problem{kOffSimilarityVolume, fmt::format("volume {} is not finite and > 0", s.volume)};
+  double sum = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = s.weights[i];
+    if (!std::isfinite(w) || w < 0)
+      return Problem{kSimilarityFixed + 8u * i, fmt::format("weight {} is {} (weights are finite and >= 0)", i, w)};
+    sum += w;
+  }
+  if (std::abs(sum - 1) > kWeightSumTolerance)
+    return Problem{kSimilarityFixed, fmt::format("the {} weights sum to {:.17g}, not 1", n, sum)};
+  if (s.reference) {
+    const std::uint64_t at = kSimilarityFixed + 8u * n;
+    if (static_cast<std::uint64_t>(s.reference->rows()) != n_vertices)
+      return Problem{at, fmt::format("reference has {} rows but n_vertices is {}", s.reference->rows(), n_vertices)};
+    if (auto p = check_positions(*s.reference)) return Problem{at + p->byte, "reference " + p->text};
+  }
+  return std::nullopt;
+}
+
 /// Lines are joined by '\n', so a line cannot hold one.
 inline Check check_provenance(const std::vector<std::string>& lines) {
   std::uint64_t at = 0;

@@ -17,6 +17,8 @@ namespace dihedra::format::detail {
 TetMesh read_medit(std::string_view data, const std::string& name);
 TetMesh read_gmsh(std::string_view data, const std::string& name);
 TetMesh read_vtk(std::string_view data, const std::string& name);
+/// The TLC benchmark text (tlc.cpp): the initial positions and the tets.
+TetMesh read_tlc(std::string_view data, const std::string& name);
 /// `path` names the .node or the .ele; the other (and an optional .face) sit next to it.
 TetMesh read_tetgen(const std::string& path);
 

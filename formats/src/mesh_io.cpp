@@ -15,8 +15,9 @@ TetFormat tet_format_of(const std::string& path) {
   if (ext == ".msh") return TetFormat::gmsh;
   if (ext == ".vtk") return TetFormat::vtk;
   if (ext == ".node" || ext == ".ele") return TetFormat::tetgen;
+  if (ext == ".tlc" || ext == ".txt") return TetFormat::tlc;
   throw InvalidInput(path + ": unknown tet mesh extension '" + ext +
-                     "' (expected .mesh, .msh, .vtk, .node or .ele)");
+                     "' (expected .mesh, .msh, .vtk, .node, .ele, or .tlc/.txt to read)");
 }
 
 bool is_surface_path(const std::string& path) {
@@ -37,12 +38,19 @@ TetMesh read_tet_mesh(std::istream& in, TetFormat format, const std::string& nam
     case TetFormat::medit: return detail::read_medit(data, name);
     case TetFormat::gmsh: return detail::read_gmsh(data, name);
     case TetFormat::vtk: return detail::read_vtk(data, name);
+    case TetFormat::tlc: return detail::read_tlc(data, name);
     case TetFormat::tetgen: break;
   }
   throw InvalidInput(name + ": TetGen meshes are two files (.node and .ele); read them by path");
 }
 
 void write_tet_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions& options) {
+  if (path == "-" || path.empty()) {  // a pipe stage: Medit, the text format every reader here takes
+    OutputFile out("-", false);
+    write_tet_mesh(out.stream(), mesh, TetFormat::medit, options);
+    out.commit();
+    return;
+  }
   if (extension_of(path) == ".glb") {
     detail::check_writable(mesh, path);
     TriangleMesh surface;
@@ -52,6 +60,7 @@ void write_tet_mesh(const std::string& path, const TetMesh& mesh, const WriteOpt
     return;
   }
   const TetFormat format = tet_format_of(path);
+  if (format == TetFormat::tlc) throw InvalidInput(path + ": the TLC benchmark format is read only: write .mesh, .msh, .vtk or .node");
   detail::check_writable(mesh, path);
   if (format == TetFormat::tetgen) return detail::write_tetgen(path, mesh);
   OutputFile out(path, format == TetFormat::gmsh && options.gmsh_binary);
@@ -65,6 +74,7 @@ void write_tet_mesh(std::ostream& out, const TetMesh& mesh, TetFormat format, co
     case TetFormat::medit: return detail::write_medit(out, mesh);
     case TetFormat::gmsh: return detail::write_gmsh(out, mesh, options);
     case TetFormat::vtk: return detail::write_vtk(out, mesh);
+    case TetFormat::tlc: throw InvalidInput("the TLC benchmark format is read only: write .mesh, .msh, .vtk or .node");
     case TetFormat::tetgen: break;
   }
   throw InvalidInput("TetGen meshes are two files (.node and .ele); write them by path");

@@ -49,7 +49,14 @@ AngleField full_field() {
   f.fixed_vertices = {{0, Eigen::Vector3d(1, 2, 3)}, {5, Eigen::Vector3d(-0.5, 0.25, 1e10)}};
   f.face_labels = {{0, 1, 2, 0}, {1, 2, 3, 5}, {3, 4, 5, 3}};
   f.provenance = {"mesh2angles in.mesh", "", "angles-edit \xc3\xa9t\xc3\xa9 --scale 2"};  // UTF-8, an empty line
-  f.unknown_chunks = {{"zzzz", {1, 2, 3}}, {"simt", Bytes(16, 0xAB)}};
+  format::Similarity& sim = f.similarity.emplace();  // version 1.1's chunk, with its optional reference positions
+  sim.centroid = Eigen::Vector3d(0.25, -1.5, 1e-7);
+  sim.volume = 2.5;
+  sim.weights = {0.25, 0.75};
+  sim.reference = Positions(6, 3);
+  for (int v = 0; v < 6; ++v)
+    for (int k = 0; k < 3; ++k) (*sim.reference)(v, k) = 0.5 * v - k + 1e-200;
+  f.unknown_chunks = {{"zzzz", {1, 2, 3}}, {"xtra", Bytes(16, 0xAB)}};
   return f;
 }
 
@@ -106,6 +113,16 @@ void require_identical(const AngleField& a, const AngleField& b) {
     CHECK((x.a == y.a && x.b == y.b && x.c == y.c && x.label == y.label));
   }
   CHECK(a.provenance == b.provenance);
+  REQUIRE(a.similarity.has_value() == b.similarity.has_value());
+  if (a.similarity) {
+    const auto &x = *a.similarity, &y = *b.similarity;
+    for (int k = 0; k < 3; ++k) CHECK(same_bits(x.centroid[k], y.centroid[k]));
+    CHECK(same_bits(x.volume, y.volume));
+    REQUIRE(x.weights.size() == y.weights.size());
+    for (std::size_t i = 0; i < x.weights.size(); ++i) CHECK(same_bits(x.weights[i], y.weights[i]));
+    REQUIRE(x.reference.has_value() == y.reference.has_value());
+    if (x.reference) require_same_matrix(*x.reference, *y.reference, "similarity reference");
+  }
   REQUIRE(a.unknown_chunks.size() == b.unknown_chunks.size());
   for (std::size_t i = 0; i < a.unknown_chunks.size(); ++i) {
     CHECK(a.unknown_chunks[i].tag == b.unknown_chunks[i].tag);
@@ -210,6 +227,21 @@ Stream stream_of(const AngleField& f) {
     std::string text;
     for (std::size_t i = 0; i < f.provenance.size(); ++i) text += (i ? "\n" : "") + f.provenance[i];
     s.chunks.push_back({"hist", Bytes(text.begin(), text.end())});
+  }
+  if (f.similarity) {
+    // Section 6.11: n_weights u32, flags u32 (bit 0: reference), centroid, volume, weights, reference.
+    const auto& m = *f.similarity;
+    Bytes b;
+    put_u32(b, static_cast<std::uint32_t>(m.weights.size()));
+    put_u32(b, m.reference ? 1 : 0);
+    for (int k = 0; k < 3; ++k) put_f64(b, m.centroid[k]);
+    put_f64(b, m.volume);
+    for (double w : m.weights) put_f64(b, w);
+    if (m.reference)
+      for (Eigen::Index i = 0; i < m.reference->rows(); ++i)
+        for (int k = 0; k < 3; ++k) put_f64(b, (*m.reference)(i, k));
+    s.chunks.push_back({"simt", b});
+    s.minor = 1;  // section 9: the writer writes 1.1 exactly when simt is present
   }
   for (const auto& c : f.unknown_chunks) s.chunks.push_back({c.tag, c.payload});
   return s;

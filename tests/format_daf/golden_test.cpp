@@ -124,7 +124,7 @@ TEST_CASE("format_daf: spec edge table matches local_edges.hpp and libigl") {
 TEST_CASE("format_daf: hexdump annotates every chunk and flags damage") {
   const Bytes bytes = to_bytes(full_field());
   const std::string dump = format::hexdump_angle_field(bytes);
-  for (const char* tag : {"TETS", "ANGL", "vpos", "ESUM", "CANG", "BNDS", "FIXV", "PLAB", "hist", "zzzz", "simt", "END "})
+  for (const char* tag : {"TETS", "ANGL", "vpos", "ESUM", "CANG", "BNDS", "FIXV", "PLAB", "hist", "simt", "zzzz", "xtra", "END "})
     CHECK_MESSAGE(dump.find(std::string("chunk \"") + tag + "\"") != std::string::npos, tag);
   CHECK(dump.find("face label 1: a b c = 1 2 3, label = 5 (-Z)") != std::string::npos);
   CHECK(dump.find("tet 0 theta_02 (edge 1-3) = 3.141592653589793") != std::string::npos);

@@ -50,15 +50,15 @@ TEST_CASE("format_daf: round trip keeps every chunk bit for bit") {
   require_identical(f, g);
   // Unknown ancillary chunks come back, and writing again gives the same bytes.
   REQUIRE(g.unknown_chunks.size() == 2);
-  CHECK(g.unknown_chunks[1].tag == "simt");
+  CHECK(g.unknown_chunks[1].tag == "xtra");
   CHECK(to_bytes(g) == bytes);
 }
 
 TEST_CASE("format_daf: writer emits the spec chunk order") {
   std::vector<std::string> tags;
   for (const auto& [tag, where] : chunk_map(to_bytes(full_field()))) tags.push_back(tag);
-  CHECK(tags == std::vector<std::string>{"TETS", "ANGL", "vpos", "ESUM", "CANG", "BNDS", "FIXV", "PLAB", "hist", "zzzz",
-                                         "simt", "END "});
+  CHECK(tags == std::vector<std::string>{"TETS", "ANGL", "vpos", "ESUM", "CANG", "BNDS", "FIXV", "PLAB", "hist", "simt",
+                                         "zzzz", "xtra", "END "});
   // Bytes of the independent encoder (spec only) equal the writer's bytes.
   CHECK(encode(stream_of(full_field())) == to_bytes(full_field()));
 }
@@ -88,7 +88,7 @@ TEST_CASE("format_daf: reader accepts any chunk order") {
     // Unknown chunks keep their relative order only.
     std::vector<std::string> order;
     for (const auto& c : s.chunks)
-      if (c.tag == "zzzz" || c.tag == "simt") order.push_back(c.tag);
+      if (c.tag == "zzzz" || c.tag == "xtra") order.push_back(c.tag);
     REQUIRE(g.unknown_chunks.size() == 2);
     CHECK(g.unknown_chunks[0].tag == order[0]);
     if (g.unknown_chunks[0].tag != "zzzz") std::swap(g.unknown_chunks[0], g.unknown_chunks[1]);

@@ -3,8 +3,10 @@
 #include "common/field_report.hpp"
 
 #include <dihedra/apps/edit.hpp>
+#include <dihedra/apps/interpolate.hpp>
 #include <dihedra/apps/optimize.hpp>
 #include <dihedra/format/angle_field.hpp>
+#include <dihedra/format/prescription_text.hpp>
 
 namespace {
 namespace cli = dihedra::cli;
@@ -21,6 +23,36 @@ int edit(const Io& io, int argc, char** argv, const std::function<void(format::A
   change(field);
   field.provenance.push_back(cli::invocation(argc, argv));
   format::write_angle_field(io.out, field);
+  return cli::ok;
+}
+
+// interpolate: poses -> one field (Sec. 5.2).
+struct Interpolation {
+  std::vector<std::string> poses;
+  std::vector<double> weights;
+  double t = -1;
+  std::string positions = "nearest";
+  std::string theta_b;
+};
+int interpolate(const Interpolation& in, const std::string& out, int argc, char** argv) {
+  namespace apps = dihedra::apps;
+  std::vector<format::AngleField> fields;
+  for (const auto& path : in.poses) fields.push_back(format::read_angle_field(path));
+  const std::vector<double> w = in.t >= 0 ? apps::two_pose_weights(in.t) : in.weights;
+  apps::InterpolateOptions opt;
+  opt.positions = in.positions == "none" ? apps::CarryPositions::none : apps::CarryPositions::nearest;
+  opt.auto_theta_bound = in.theta_b == "auto";
+  if (!in.theta_b.empty() && !opt.auto_theta_bound) opt.theta_bound = std::stod(in.theta_b);
+  apps::InterpolateReport rep;
+  format::AngleField field = apps::interpolate(fields, w, in.poses, opt, &rep);
+  if (rep.similarity)
+    cli::note("interpolate: similarity recorded (global rotation {:.2f} deg from {})", rep.rotation_degrees, in.poses[0]);
+  else
+    cli::warn("not every pose has source positions: no similarity recorded, angles2mesh will use a canonical frame");
+  if (rep.theta_bound) cli::note("interpolate: angle bound theta_b {:.6g} recorded (BNDS)", *rep.theta_bound);
+  if (rep.carried_pose >= 0) cli::note("interpolate: carries the positions of {} for flattening", in.poses[rep.carried_pose]);
+  field.provenance.push_back(cli::invocation(argc, argv));
+  format::write_angle_field(out, field);
   return cli::ok;
 }
 } // namespace
@@ -41,6 +73,29 @@ int main(int argc, char** argv) {
   add_io(regular, io);
   auto* optimize = app.add_subcommand("optimize", "mesh optimization set-up (Sec. 5.4): regular angles, boundary kept by edge-sum and corner prescriptions, boundary vertices fixed");
   add_io(optimize, io);
+  Interpolation interp;
+  auto* interpolate = app.add_subcommand("interpolate", "linear interpolation of the angles of poses sharing connectivity (Sec. 5.2)");
+  interpolate->add_option("poses", interp.poses, "angle fields of the poses (.daf), at least one")->required();
+  interpolate->add_option("-o,--output", io.out, "angle field to write; '-' writes stdout")->capture_default_str();
+  auto* weights = interpolate->add_option("--weights", interp.weights, "one weight per pose, >= 0, summing to 1 (w0,w1,...)")->delimiter(',');
+  interpolate->add_option("--t", interp.t, "two poses: weights 1-t, t")->check(cli::Finite & CLI::Range(0.0, 1.0))->excludes(weights);
+  interpolate->add_option("--positions", interp.positions, "source positions to carry: nearest (pose of largest weight) or none")
+      ->check(CLI::IsMember({"nearest", "none"}))->capture_default_str();
+  interpolate->add_option("--theta-b", interp.theta_b, "record the flattening bound theta_b (radians), or 'auto': min(0.1, half the poses' smallest angle)")
+      ->check(CLI::IsMember({"auto"}) | (cli::Finite & CLI::Range(0.0, 0.785)));
+  std::string edges_path, corners_path, unit = "rad";
+  auto* prescribe = app.add_subcommand("prescribe", "add edge-sum and corner-angle prescriptions from text files (formats/PRESCRIPTIONS.md)");
+  add_io(prescribe, io);
+  prescribe->add_option("--edges", edges_path, "edge sums: one 'i j value' line per edge");
+  prescribe->add_option("--corners", corners_path, "corner angles: one 'a b c value' line per corner (at a of triangle a b c)");
+  prescribe->add_option("--unit", unit, "unit of the values: rad or deg")->check(CLI::IsMember({"rad", "deg"}))->capture_default_str();
+  // Checked during parsing, so a missing choice is a usage error (exit 2) like any other.
+  interpolate->callback([&] {
+    if (interp.t < 0 && interp.weights.empty()) throw CLI::ValidationError("interpolate: give --weights w0,w1,... or --t w");
+  });
+  prescribe->callback([&] {
+    if (edges_path.empty() && corners_path.empty()) throw CLI::ValidationError("prescribe: give --edges FILE and/or --corners FILE");
+  });
   auto* info = app.add_subcommand("info", "print the sections, counts, topology and constraint residuals of a field");
   info->add_option("input", io.in, "angle field (.daf); '-' reads stdin")->capture_default_str();
   info->add_option("--stats", stats_path, "also write the summary as JSON to this file");
@@ -50,9 +105,21 @@ int main(int argc, char** argv) {
     if (*optimize)
       return edit(io, argc, argv, [](format::AngleField& f) {
         const auto r = dihedra::apps::prepare_optimization(f);
-        cli::note("optimize: {} boundary edge sums, {} boundary corners prescribed, {} boundary vertices fixed", r.n_boundary_edges,
-                  r.n_boundary_corners, r.n_fixed_vertices);
+        cli::note("optimize: {} boundary edge sums, {} boundary corners prescribed, {} boundary vertices fixed, theta_b {:.4f} rad",
+                  r.n_boundary_edges, r.n_boundary_corners, r.n_fixed_vertices, r.theta_bound);
       });
+    if (*interpolate) return ::interpolate(interp, io.out, argc, argv);
+    if (*prescribe) {
+      const auto u = unit == "deg" ? format::AngleUnit::degrees : format::AngleUnit::radians;
+      const auto edges = edges_path.empty() ? std::vector<format::EdgeSum>{} : format::read_edge_prescriptions(edges_path, u);
+      const auto corners = corners_path.empty() ? std::vector<format::CornerAngle>{} : format::read_corner_prescriptions(corners_path, u);
+      return edit(io, argc, argv, [&](format::AngleField& f) {
+        const auto e = dihedra::apps::prescribe(f, edges, {}, edges_path);
+        const auto c = dihedra::apps::prescribe(f, {}, corners, corners_path);
+        cli::note("prescribe: {} edge sums added, {} replaced; {} corners added, {} replaced", e.edges_added, e.edges_replaced,
+                  c.corners_added, c.corners_replaced);
+      });
+    }
     const format::AngleField field = format::read_angle_field(io.in);
     const auto summary = dihedra::angles::summarize(field);
     for (const auto& line : cli::section_lines(field)) fmt::print("{}\n", line);

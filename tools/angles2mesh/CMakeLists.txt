@@ -1,1 +1,1 @@
-dihedra_add_tool(angles2mesh SOURCES main.cpp DEPS dihedra::reconstruct dihedra::format)
+dihedra_add_tool(angles2mesh SOURCES main.cpp DEPS dihedra::reconstruct dihedra::apps dihedra::format)

@@ -51,6 +51,10 @@ std::vector<std::string> section_lines(const format::AngleField& f) {
   if (f.theta_bound) lines.push_back(fmt::format("BNDS  theta_b = {} rad", *f.theta_bound));
   if (!f.fixed_vertices.empty()) lines.push_back(fmt::format("FIXV  {} fixed vertices", f.fixed_vertices.size()));
   if (!f.face_labels.empty()) lines.push_back(fmt::format("PLAB  {} labelled boundary faces", f.face_labels.size()));
+  if (f.similarity)
+    lines.push_back(fmt::format("simt  placement: centroid ({:.6g}, {:.6g}, {:.6g}), volume {:.6g}, {} weights{}", f.similarity->centroid.x(),
+                                f.similarity->centroid.y(), f.similarity->centroid.z(), f.similarity->volume,
+                                f.similarity->weights.size(), f.similarity->reference ? ", reference positions" : ""));
   for (const auto& chunk : f.unknown_chunks) lines.push_back(fmt::format("{}  {} bytes (not interpreted, carried through)", chunk.tag, chunk.payload.size()));
   for (const auto& line : f.provenance) lines.push_back("hist  " + line);
   return lines;

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   namespace cli = dihedra::cli;
   cli::set_program("mesh2angles");
   Input in;
-  std::string out = "-", stats_path;
+  std::string out = "-", stats_path, orient = "auto";
   dihedra::angles::TetrahedralizeOptions tetgen;
   CLI::App app{"mesh2angles: turn a tetrahedral mesh (.mesh .msh .vtk .node/.ele) or a closed triangle surface\n"
                "(.obj .off .stl, tetrahedralized with TetGen) into a dihedral-angle field (.daf), keeping the\n"
@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
                "every constraint family on stderr."};
   app.add_option("input", in.path, "mesh or surface; '-' reads a tet mesh from stdin (see --input-format)");
   app.add_option("-o,--output", out, "angle field to write (.daf); '-' writes stdout")->capture_default_str();
+  app.add_option("--orient", orient, "auto: when most tets have negative volume (the other orientation convention), swap two vertices of every tet; keep: as read")
+      ->check(CLI::IsMember({"auto", "keep"}))->capture_default_str();
   app.add_option("--stats", stats_path, "write a JSON summary of the mesh and field to this file");
   app.add_option("--input-format", in.format, "format of a mesh read from stdin")->check(CLI::IsMember({"mesh", "msh", "vtk"}))->capture_default_str();
   app.add_option("--quality", tetgen.radius_edge_ratio, "TetGen radius-edge ratio bound (-q); 0 turns it off")->capture_default_str();
@@ -53,7 +55,9 @@ int main(int argc, char** argv) {
   app.add_option("--tet-mesh", in.tet_mesh_out, "also write the tetrahedralized mesh to this file (any mesh format)");
   return cli::run(app, argc, argv, [&] {
     const cli::Stopwatch clock;
-    const dihedra::TetMesh mesh = load(in, tetgen);
+    dihedra::TetMesh mesh = load(in, tetgen);
+    if (orient == "auto" && dihedra::orient_majority_positive(mesh.V, mesh.T))
+      cli::note("most tets of {} have negative volume: every tet reoriented (last two vertices swapped; --orient keep to not)", in.path);
     dihedra::format::AngleField field = dihedra::angles::angle_field_of(mesh);
     const auto summary = dihedra::angles::summarize(field);
     cli::print_summary(summary);

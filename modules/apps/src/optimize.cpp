@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <dihedra/apps/edit.hpp>
 #include <dihedra/apps/optimize.hpp>
+#include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/topology.hpp>
 #include <dihedra/core/errors.hpp>
 
 #include <Eigen/Geometry>
@@ -36,6 +38,27 @@ std::string fmt_edge_error(int a, int b) {
 double corner_angle(const Positions& V, int a, int b, int c) {
   const Eigen::Vector3d u = V.row(b) - V.row(a), w = V.row(c) - V.row(a);
   return std::atan2(u.cross(w).norm(), u.dot(w));
+}
+
+/// theta_b of Table 2 for optimization (0.2 rad, the Sphere row) unless the fixed boundary
+/// forbids it: a tet with four boundary vertices keeps its shape (its vertices are fixed), and
+/// the prescribed sum of a boundary edge must leave each of its |T_e| angles in
+/// [theta_b, pi - theta_b]. 90% of the largest bound these allow.
+double feasible_bound(const format::AngleField& field, const std::vector<char>& on_boundary) {
+  double bound = 0.2;
+  const DihedralAngles a = angles::dihedral_angles(*field.positions, field.tets);
+  for (Eigen::Index t = 0; t < field.tets.rows(); ++t) {
+    bool fixed = true;
+    for (int k = 0; k < 4; ++k) fixed = fixed && on_boundary[static_cast<std::size_t>(field.tets(t, k))];
+    if (fixed) bound = std::min(bound, 0.9 * std::min(a.row(t).minCoeff(), std::numbers::pi - a.row(t).maxCoeff()));
+  }
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  for (const auto& e : field.edge_sums) {
+    const int edge = topo.find_edge(e.a, e.b);
+    const double n = topo.wheel_offsets[edge + 1] - topo.wheel_offsets[edge];
+    bound = std::min(bound, 0.9 * std::min(e.value / n, std::numbers::pi - e.value / n));
+  }
+  return std::max(bound, 0.0);
 }
 
 } // namespace
@@ -74,6 +97,8 @@ OptimizeReport prepare_optimization(format::AngleField& field) {
   for (int v = 0; v < static_cast<int>(on_boundary.size()); ++v)
     if (on_boundary[v]) field.fixed_vertices.push_back({v, V.row(v).transpose()});
   field.angles.setConstant(regular_angle());
+  field.theta_bound = feasible_bound(field, on_boundary);
+  report.theta_bound = *field.theta_bound;
   report.n_boundary_edges = static_cast<int>(field.edge_sums.size());
   report.n_boundary_corners = static_cast<int>(field.corner_angles.size());
   report.n_fixed_vertices = static_cast<int>(field.fixed_vertices.size());

@@ -42,4 +42,13 @@ double signed_volume(const Positions& V, const Eigen::Vector4i& tet) {
   return (b - a).cross(c - a).dot(d - a) / 6.0;
 }
 
+bool orient_majority_positive(const Positions& V, TetIndices& T) {
+  Eigen::Index negative = 0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    if (signed_volume(V, T.row(t).transpose()) < 0) ++negative;
+  if (2 * negative <= T.rows()) return false;
+  T.col(2).swap(T.col(3));
+  return true;
+}
+
 } // namespace dihedra

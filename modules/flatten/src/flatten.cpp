@@ -185,7 +185,7 @@ std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, Di
   std::string why;
   for (int attempt = 0; attempt < o.immersion_attempts; ++attempt) {
     if (attempt > 0) {
-      burst = attempt == 1 ? 25 : 2 * burst;  // 25, 50, 100, ... iterations between attempts
+      burst = attempt == 1 ? 10 : 2 * burst;  // 10, 20, 40, ... iterations between attempts: a hook call costs about as much as 10 of them at 50k tets
       s.max_iterations = burst;
       Eigen::VectorXd x = detail::as_vector(theta);
       int iteration = rec.total_iterations;

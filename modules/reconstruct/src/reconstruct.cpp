@@ -6,6 +6,7 @@
 #include "fixed.hpp"
 #include "greedy.hpp"
 #include "local_construction.hpp"
+#include "placement.hpp"
 #include "relations.hpp"
 #include "similarity.hpp"
 #include "spectral.hpp"
@@ -146,9 +147,9 @@ void check_fixed_pin(const std::vector<int>& comp, int n_comp, const Compact& c,
   }
 }
 
-// The final similarity (to the source positions, else the canonical frame) unless `move` is
-// off, then the positions in the original numbering: vertices no tet uses go to their source
-// or fixed position (else 0).
+// The final similarity (the field's simt record, else the fit to the source positions, else
+// the canonical frame) unless `move` is off, then the positions in the original numbering:
+// vertices no tet uses go to their source or fixed position (else 0).
 Positions place(const format::AngleField& field, const Compact& c, const Options& options, bool move, bool rotate,
                 Coordinates& x, Report& rep) {
   const int n = static_cast<int>(c.original.size());
@@ -158,7 +159,14 @@ Positions place(const format::AngleField& field, const Compact& c, const Options
     source.resize(n, 3);
     for (int i = 0; i < n; ++i) source.row(i) = field.positions->row(c.original[i]);
   }
-  if (move && options.fit_source && have_source) {
+  const bool by_similarity = move && options.use_similarity && field.similarity.has_value();
+  if (by_similarity) {
+    // Sec. 5.2: interpolated centre of gravity and volume, cancelled global rotation.
+    Positions placed = x;
+    place_by_similarity(placed, c.T, *field.similarity, rotate, &c.original);
+    x = placed;
+    rep.placed_by_similarity = true;
+  } else if (move && options.fit_source && have_source) {
     apply(similarity_fit(x, source, rotate), x);
     rep.placed_on_source = true;
   } else if (move) {

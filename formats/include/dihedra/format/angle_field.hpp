@@ -15,7 +15,9 @@
 namespace dihedra::format {
 
 inline constexpr std::uint16_t kAngleFieldMajor = 1;
-inline constexpr std::uint16_t kAngleFieldMinor = 0;
+/// The newest minor version this code knows (1.1 added `simt`). The writer writes the smallest
+/// minor that defines every chunk it emits (ANGLEFIELD.md section 9).
+inline constexpr std::uint16_t kAngleFieldMinor = 1;
 
 /// Prescribed sum of the dihedral angles around the edge (a, b) (chunk ESUM).
 struct EdgeSum { int a = 0, b = 0; double value = 0; };
@@ -25,6 +27,17 @@ struct CornerAngle { int a = 0, b = 0, c = 0; double value = 0; };
 struct FixedVertex { int vertex = 0; Eigen::Vector3d position = Eigen::Vector3d::Zero(); };
 /// Polycube axis label of boundary triangle (a, b, c): 0..5 = +X,-X,+Y,-Y,+Z,-Z (chunk PLAB).
 struct FaceLabel { int a = 0, b = 0, c = 0; int label = 0; };
+/// Where a reconstruction is placed (chunk simt, version 1.1; paper Sec. 5.2: "we fix the
+/// global similarity transformation by interpolating the center of gravity, cancelling global
+/// rotation, and preserving shape volume"). Reconstruction rotates its result to the best fit
+/// of `reference` (when present), then scales and moves it so that its solid volume and centre
+/// of gravity are `volume` and `centroid` (formats/ANGLEFIELD.md section 6.11).
+struct Similarity {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< centre of gravity of the solid (uniform density)
+  double volume = 1;                                   ///< total signed volume of the tets, > 0
+  std::vector<double> weights;                         ///< interpolation weights that made the field (>= 1, sum 1)
+  std::optional<Positions> reference;                  ///< #V x 3 positions whose orientation the result takes
+};
 /// A chunk this version does not interpret, carried through unchanged.
 struct RawChunk { std::string tag; std::vector<std::uint8_t> payload; };
 
@@ -41,6 +54,7 @@ struct AngleField {
   std::vector<FixedVertex> fixed_vertices; ///< chunk FIXV
   std::vector<FaceLabel> face_labels;   ///< chunk PLAB
   std::vector<std::string> provenance;  ///< one line per stage, no '\n' inside (chunk hist)
+  std::optional<Similarity> similarity; ///< placement after reconstruction (chunk simt, 1.1)
   std::vector<RawChunk> unknown_chunks; ///< ancillary chunks of later minor versions
 };
 
@@ -59,9 +73,10 @@ struct AngleField {
 /// True when `in` holds at least one more byte (after a field: another field follows).
 [[nodiscard]] bool has_another_field(std::istream& in);
 
-/// Write `field` to `out` as version kAngleFieldMajor.kAngleFieldMinor: chunks TETS, ANGL,
-/// then the present optional ones (empty lists are not written), then unknown_chunks
-/// unchanged, then END. Deterministic: equal fields give equal bytes.
+/// Write `field` to `out` as version kAngleFieldMajor.m, m the smallest minor that defines every
+/// chunk written (1.0 without simt, 1.1 with it): chunks TETS, ANGL, then the present optional
+/// ones (empty lists are not written), then unknown_chunks unchanged, then END.
+/// Deterministic: equal fields give equal bytes.
 /// @throw dihedra::IoError when a write fails,
 /// dihedra::InvalidInput when the field breaks an invariant (shapes, ids, non-finite values).
 void write_angle_field(std::ostream& out, const AngleField& field, const std::string& name);

@@ -13,7 +13,7 @@ namespace dihedra::format {
 /// Tet-mesh formats: Medit .mesh (ASCII), Gmsh .msh (2.2 and 4.1, ASCII and binary),
 /// legacy VTK .vtk (ASCII UNSTRUCTURED_GRID, cell type 10), TetGen .node/.ele
 /// (either name of the pair may be given).
-enum class TetFormat { medit, gmsh, vtk, tetgen };
+enum class TetFormat { medit, gmsh, vtk, tetgen, tlc /* read only: .tlc/.txt of the TLC untangling benchmark */ };
 /// Which format a path's extension names. @throw InvalidInput for an unknown extension.
 TetFormat tet_format_of(const std::string& path);
 /// True when the extension names a surface format read by read_surface (.obj .off .stl).
@@ -32,7 +32,8 @@ struct WriteOptions {
   bool gmsh_binary = false;
 };
 /// Write a tet mesh; coordinates printed with 17 significant digits so that a round trip is
-/// bit for bit. A .glb path writes the boundary surface (write_glb). Temp file + rename.
+/// bit for bit. A .glb path writes the boundary surface (write_glb). Temp file + rename;
+/// "-" writes Medit to stdout.
 void write_tet_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions& options = {});
 /// Write to a stream in a text or binary tet format (stdout use).
 void write_tet_mesh(std::ostream& out, const TetMesh& mesh, TetFormat format, const WriteOptions& options = {});

@@ -8,6 +8,7 @@ namespace dihedra::apps {
 
 struct OptimizeReport {
   int n_boundary_edges = 0, n_boundary_corners = 0, n_fixed_vertices = 0;
+  double theta_bound = 0;  ///< the theta_b written to the field (BNDS)
 };
 
 /// Prepare `field` (which must carry source positions) for optimization:
@@ -16,7 +17,9 @@ struct OptimizeReport {
 /// - every boundary edge's angle sum prescribed to the boundary surface's interior dihedral
 ///   angle there, and every boundary triangle corner to its angle (geometric constraints),
 ///   both computed from the boundary triangles alone;
-/// - every boundary vertex fixed at its position for reconstruction.
+/// - every boundary vertex fixed at its position for reconstruction;
+/// - theta_b (BNDS) 0.2 rad as in Table 2, lowered to what the fixed boundary allows (tets
+///   with four boundary vertices keep their angles; boundary edge sums spread over their tets).
 /// @throw dihedra::InvalidInput without positions, or when the boundary is not a manifold
 ///        surface (a boundary edge not in exactly two boundary triangles).
 OptimizeReport prepare_optimization(format::AngleField& field);

@@ -43,4 +43,10 @@ TriIndices boundary_faces(const TetIndices& T,
 /// Signed volume of tet (a,b,c,d): dot(cross(b-a, c-a), d-a) / 6.
 double signed_volume(const Positions& V, const Eigen::Vector4i& tet);
 
+/// Some sources orient every tet the other way (the untangling benchmarks of shared/data:
+/// det < 0 at rest). When more than half of the tets have negative volume, swap the last two
+/// vertices of every tet so that the majority is positive; a tangled mesh keeps its minority of
+/// inverted tets. @return true when the tets were flipped
+bool orient_majority_positive(const Positions& V, TetIndices& T);
+
 } // namespace dihedra

@@ -66,7 +66,7 @@ struct Options {
   /// tangled or compressed inputs): the angle-space method runs in short bursts until the
   /// hook's positions are an immersion, then Gauss-Newton continues in positions space.
   std::function<std::optional<Positions>(const format::AngleField&)> immersion;
-  int immersion_attempts = 8;   ///< hook calls at most: after 0, 25, 50, 100, ... L-BFGS iterations
+  int immersion_attempts = 10;  ///< hook calls at most: after 0, 10, 30, 70, ... L-BFGS iterations (5110 in all)
   /// Called after every iteration (also recorded in Report::history).
   std::function<void(const Progress&)> on_progress;
 };

@@ -24,6 +24,9 @@ struct Options {
   bool use_axis_rows = true;   ///< add those rows when the field carries polycube labels (PLAB)
   bool use_fixed_vertices = true;  ///< honour FIXV: least squares with hard constraints (Sec. 5.4)
   bool fit_source = true;      ///< place by the best similarity to the source positions (vpos)
+  /// Place by the field's similarity record (simt, Sec. 5.2) when it has one; it takes
+  /// precedence over fit_source (an interpolated field's vpos is only a flattening start).
+  bool use_similarity = true;
 };
 
 /// Wall-clock seconds per phase. `factor` is CHOLMOD's analysis and factorization (the whole
@@ -49,6 +52,7 @@ struct Report {
   double max_angle_error_deg = 0;  ///< max |theta_field - theta_output| over all angles, degrees
   double rms_angle_error_deg = 0;  ///< rms of the same differences, degrees
   bool placed_on_source = false;   ///< the final similarity was fitted to the source positions
+  bool placed_by_similarity = false;  ///< the field's simt chunk placed the result (apply_similarity)
   double source_rms = -1;       ///< rms distance to the source positions after placement (-1: none)
   double source_diagonal = 0;   ///< bounding-box diagonal of the source positions
   Timings seconds;
@@ -64,11 +68,29 @@ struct Result {
 /// angles where that loses digits), one barycentric relation per interior face, then the
 /// eigenvectors of A^T A of Algorithm 1 with the affine transformation removed at every step. With FIXV vertices, the least-squares solution of A x = 0 with those
 /// vertices held instead (any genus). With PLAB labels, boundary axis rows are added. The
-/// result is placed by the best similarity to the source positions when the field has them,
-/// else in a canonical frame (bounding box centred at 0, unit diagonal).
+/// result is placed by the field's similarity record (simt, apply_similarity) when it has one,
+/// else by the best similarity to the source positions when it has them, else in a canonical
+/// frame (bounding box centred at 0, unit diagonal).
 /// @pre  the field passes format::validate; one face-connected component (spectral, greedy)
 /// @throw dihedra::InvalidInput on a broken precondition, dihedra::SolverError when CHOLMOD fails
 [[nodiscard]] Result reconstruct(const format::AngleField& field, const Options& options = {});
+
+/// Volume and centre of gravity of a tet mesh as a solid of uniform density.
+struct SolidMoments {
+  double volume = 0;                                   ///< sum of the signed tet volumes
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< sum_t vol_t c_t / volume (c_t: vertex mean of tet t);
+                                                       ///< the mean of the used vertices when volume is 0
+};
+/// @throw dihedra::InvalidInput when a vertex id is out of range.
+[[nodiscard]] SolidMoments solid_moments(const Positions& V, const TetIndices& T);
+
+/// Place `V` by a similarity record (formats/ANGLEFIELD.md section 6.11, Sec. 5.2): rotate it to
+/// the best fit (Kabsch, no scale) of `similarity.reference` when present and `rotate`, then
+/// scale it about its centre of gravity to `similarity.volume` and move that centre to
+/// `similarity.centroid`. Only vertices used by a tet move (and enter the fit).
+/// @throw dihedra::InvalidInput when the reference does not have #V rows,
+///        dihedra::SolverError when V's volume is not positive (nothing to scale)
+void apply_similarity(Positions& V, const TetIndices& T, const format::Similarity& similarity, bool rotate = true);
 
 /// Positions from `field`'s angles as they are (not yet flattened), for the immersion hook of
 /// flatten::Options: the spectral reconstruction in its own frame, or none when it fails.

@@ -1,0 +1,165 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Table 1 of the paper, on this project's inputs: mesh optimization with a fixed boundary
+// (Sec. 5.4) of tangled meshes, and TetGen's own optimizer side by side on the same inputs.
+// Inputs: every valid mesh of ../shared/data/tet with its interior vertices moved at random
+// (apps::tangled, seed 1) until >= 10% of the tets are inverted, plus ../shared/data/tangled.
+// Per input: inverted tets before / after, min / max dihedral angle before / after, the
+// largest boundary displacement, the time. TetGen: `tetgen -rYO9/3` (reconstruct the given
+// mesh, keep the boundary, flips + smoothing, no vertex insertion); its output is checked
+// against the input's orientation (TetGen reorders the vertices of a tet it finds inverted,
+// which leaves the tangle in place with an inconsistent orientation).
+// Usage: optimize_table [--max-tets N] [--no-tetgen] [MESH ...]
+#include "test_support.hpp"
+
+#include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/summary.hpp>
+#include <dihedra/apps/generate.hpp>
+#include <dihedra/apps/optimize.hpp>
+#include <dihedra/core/errors.hpp>
+#include <dihedra/flatten/flatten.hpp>
+#include <dihedra/format/mesh_io.hpp>
+#include <dihedra/reconstruct/reconstruct.hpp>
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <numbers>
+#include <set>
+
+using namespace dihedra;
+
+namespace {
+
+struct Quality {
+  long inverted = 0;
+  double min_deg = 0, max_deg = 0;
+};
+
+Quality quality_of(const Positions& V, const TetIndices& T) {
+  Quality q;
+  q.inverted = angles::tet_quality(V, T).n_inverted;
+  const DihedralAngles a = angles::dihedral_angles(V, T);
+  q.min_deg = a.minCoeff() * 180 / std::numbers::pi;
+  q.max_deg = a.maxCoeff() * 180 / std::numbers::pi;
+  return q;
+}
+
+std::string cell(const Quality& q) { return fmt::format("{:6d} {:6.2f} {:6.1f}", q.inverted, q.min_deg, q.max_deg); }
+
+struct Ours {
+  Quality after;
+  double boundary_move = 0, seconds = 0;
+  bool converged = false;
+  std::string solver;
+};
+
+Ours optimize(const TetMesh& mesh) {
+  const auto start = std::chrono::steady_clock::now();
+  auto field = angles::angle_field_of(mesh);
+  apps::prepare_optimization(field);
+  flatten::Options o;
+  o.immersion = reconstruct::positions_for_flattening;  // as angles-flatten does
+  const auto r = flatten::flatten(field, o);
+  const auto rec = reconstruct::reconstruct(field);
+  Ours out;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.converged = r.converged;
+  out.solver = r.solver;
+  out.after = quality_of(rec.V, mesh.T);
+  const TriIndices F = boundary_faces(mesh.T);
+  for (Eigen::Index i = 0; i < F.size(); ++i)
+    out.boundary_move = std::max(out.boundary_move, (rec.V.row(F.data()[i]) - mesh.V.row(F.data()[i])).norm());
+  return out;
+}
+
+/// TetGen's optimizer on `mesh`; the output's tets are re-oriented as the input tet with the same
+/// vertices (when there is one) before counting inversions. Empty when TetGen fails.
+std::string tetgen_row(const TetMesh& mesh, const std::string& dir) {
+  const std::string base = dir + "/in";
+  format::write_tet_mesh(base + ".node", mesh);
+  const auto start = std::chrono::steady_clock::now();
+  const std::string cmd = "timeout 300 tetgen -rYO9/3Q '" + base + "' > '" + dir + "/tetgen.log' 2>&1";
+  if (std::system(cmd.c_str()) != 0) return "tetgen failed (see its log)";
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  TetMesh out = format::read_tet_mesh(base + ".1.node");
+  std::map<std::array<int, 4>, int> input;
+  for (Eigen::Index t = 0; t < mesh.T.rows(); ++t) {
+    std::array<int, 4> key{mesh.T(t, 0), mesh.T(t, 1), mesh.T(t, 2), mesh.T(t, 3)};
+    std::sort(key.begin(), key.end());
+    input[key] = static_cast<int>(t);
+  }
+  long unmatched = 0;
+  for (Eigen::Index t = 0; t < out.T.rows(); ++t) {
+    std::array<int, 4> key{out.T(t, 0), out.T(t, 1), out.T(t, 2), out.T(t, 3)};
+    std::sort(key.begin(), key.end());
+    const auto it = input.find(key);
+    if (it == input.end()) { ++unmatched; continue; }
+    out.T.row(t) = mesh.T.row(it->second);
+  }
+  const Quality q = quality_of(out.V, out.T);
+  double move = 0;
+  const TriIndices F = boundary_faces(mesh.T);
+  for (Eigen::Index i = 0; i < F.size(); ++i)
+    if (F.data()[i] < out.V.rows()) move = std::max(move, (out.V.row(F.data()[i]) - mesh.V.row(F.data()[i])).norm());
+  return fmt::format("{} {:9.2e} {:7.2f}  ({} tets, {} not in the input)", cell(q), move, seconds, out.T.rows(), unmatched);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  long max_tets = 1L << 40;
+  bool with_tetgen = true;
+  std::vector<std::string> paths;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = std::stol(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-tetgen")) with_tetgen = false;
+    else paths.push_back(argv[i]);
+  }
+  if (paths.empty()) {
+    paths = test::shared_tet_meshes();
+    if (const auto data = test::shared_data()) {
+      paths.push_back(*data + "/tangled/armadillo598_lim_24k_init.vtk");
+      paths.push_back(*data + "/tangled/cube_tlc_162_input.txt");
+    }
+  }
+  const std::string dir = test::temp_dir();
+  fmt::print("{:<32} {:>7} | {:^20} | {:^20} {:>9} {:>7} {:>4} | tetgen -rYO9/3: {:^20} {:>9} {:>7}\n", "input", "tets",
+             "before: inv min max", "ours: inv min max", "bnd move", "seconds", "conv", "inv min max", "bnd move", "seconds");
+  int failures = 0;
+  for (const auto& path : paths) {
+    TetMesh mesh = format::read_tet_mesh(path);
+    if (mesh.T.rows() > max_tets) continue;
+    const bool given = path.find("/tangled/") != std::string::npos;
+    if (given) {
+      orient_majority_positive(mesh.V, mesh.T);  // the benchmarks orient tets the other way (data README)
+    } else {
+      try {
+        mesh.V = apps::tangled(mesh, 0.1, 1).V;
+      } catch (const Error& e) {
+        fmt::print("{:<32} {:>7} | skipped: {}\n", std::filesystem::path(path).filename().string(), mesh.T.rows(), e.what());
+        continue;
+      }
+    }
+    const Quality before = quality_of(mesh.V, mesh.T);
+    std::string ours;
+    try {
+      const Ours o = optimize(mesh);
+      ours = fmt::format("{} {:9.2e} {:7.2f} {:>4}", cell(o.after), o.boundary_move, o.seconds, o.converged ? "yes" : "NO");
+      failures += (o.after.inverted == 0 && o.boundary_move == 0) ? 0 : 1;
+    } catch (const Error& e) {
+      ours = fmt::format("error: {}", e.what());
+      ++failures;
+    }
+    fmt::print("{:<32} {:>7} | {} | {} | {}\n", std::filesystem::path(path).filename().string(), mesh.T.rows(), cell(before),
+               ours, with_tetgen ? tetgen_row(mesh, dir) : "-");
+    std::fflush(stdout);
+  }
+  fmt::print("{} inputs not untangled with a fixed boundary\n", failures);
+  return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The compressed angle field (.dafq), normative spec in formats/DAFQ.md. This header and
+// src/compressed_field.cpp are the only code that knows its container bytes; the coded streams
+// inside (connectivity, quantization indices) are produced and read by dihedra::apps (quantize).
+#pragma once
+#include <dihedra/format/angle_field.hpp>  // RawChunk
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace dihedra::format {
+
+inline constexpr std::uint16_t kCompressedFieldMajor = 1;
+inline constexpr std::uint16_t kCompressedFieldMinor = 0;
+
+/// Which angles a quantized group codes (field `selection` of chunk QANG).
+enum class AngleSelection : std::uint8_t {
+  all = 0,             ///< every angle
+  interior_edges = 1,  ///< the angles on interior edges
+  boundary_edges = 2,  ///< the angles on boundary edges
+};
+
+/// How a group's indices are stored (field `coding` of chunk QANG).
+enum class IndexCoding : std::uint8_t {
+  packed = 0,  ///< `bits` bits per index, LSB first (the paper's fixed-rate code)
+  range = 1,   ///< adaptive binary range coding with the context model `context`
+};
+
+/// One QANG chunk: a codebook and the indices of the angles it codes.
+struct QuantizedAngles {
+  AngleSelection selection = AngleSelection::all;
+  std::uint8_t bits = 0;        ///< 0..16 bits per index; the codebook has 2^bits samples
+  IndexCoding coding = IndexCoding::packed;
+  std::uint8_t context = 0;     ///< range coding: context model 0..kMaxContextModel; packed: 0
+  bool omit_closing = false;    ///< the last angle of each interior edge is not coded (2 pi rule)
+  std::uint64_t n_indices = 0;  ///< coded indices, at most 6 n_tets
+  std::vector<double> codebook; ///< 2^bits samples, nondecreasing, finite, in [0, pi]
+  std::vector<std::uint8_t> stream;  ///< the coded indices
+};
+
+/// Largest context model number of range coding (DAFQ.md section "Index streams").
+inline constexpr std::uint8_t kMaxContextModel = 4;
+/// Largest bits per index.
+inline constexpr std::uint8_t kMaxIndexBits = 16;
+/// Connectivity coding 1: the tet coder of DAFQ.md section "Connectivity stream".
+inline constexpr std::uint32_t kConnectivityTetCoder1 = 1;
+
+/// Everything one .dafq field holds.
+struct CompressedField {
+  std::uint64_t n_vertices = 0;
+  std::uint64_t n_tets = 0;
+  std::uint32_t connectivity_coding = kConnectivityTetCoder1;  ///< chunk CONN
+  std::vector<std::uint8_t> connectivity;                      ///< the coded tets (chunk CONN)
+  std::vector<QuantizedAngles> groups;  ///< chunk QANG, once per group: {all} or {interior, boundary}
+  std::vector<std::string> provenance;  ///< chunk hist, as in .daf
+  std::vector<RawChunk> unknown_chunks; ///< ancillary chunks of later minor versions
+};
+
+/// Read one field (up to and including its END chunk; never seeks, never reads past END).
+/// Checks what DAFQ.md "Invariants" says readers MUST: magic, version, flags, CRCs, pads, sizes
+/// against counts before allocating, required/duplicate/unknown critical chunks, QANG fields.
+/// @throw dihedra::FormatError "NAME: byte OFFSET: problem".
+[[nodiscard]] CompressedField read_compressed_field(std::istream& in, const std::string& name);
+/// Read the first field of a path ("-" = stdin). @throw dihedra::IoError if it cannot be opened.
+[[nodiscard]] CompressedField read_compressed_field(const std::string& path);
+
+/// Write `field` as version kCompressedFieldMajor.kCompressedFieldMinor; deterministic.
+/// @throw dihedra::InvalidInput when it breaks an invariant, dihedra::IoError when a write fails.
+void write_compressed_field(std::ostream& out, const CompressedField& field, const std::string& name);
+/// Write to a path ("-" = stdout) through a temporary file renamed when complete.
+void write_compressed_field(const std::string& path, const CompressedField& field);
+
+/// The invariants of the reader, applied to memory. @throw dihedra::InvalidInput "NAME: problem".
+void validate(const CompressedField& field, const std::string& name);
+
+/// Bytes of the chunk payloads, for rate accounting: connectivity (CONN), geometry (every QANG:
+/// codebooks, indices and their 24-byte group headers), and everything else (file header, chunk
+/// headers, pads, hist, END).
+struct CompressedSize {
+  std::uint64_t connectivity = 0, geometry = 0, codebooks = 0, container = 0, total = 0;
+};
+[[nodiscard]] CompressedSize compressed_size(const CompressedField& field);
+
+} // namespace dihedra::format

@@ -1,0 +1,425 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Reader, writer and invariant check of the compressed angle field (.dafq), formats/DAFQ.md.
+// The container (header, chunk framing, CRCs, END) is the one of the .daf format
+// (ANGLEFIELD.md sections 3-5), so its constants and helpers are shared through daf_layout.hpp.
+#include "daf_layout.hpp"
+#include "le_bytes.hpp"
+
+#include <dihedra/core/errors.hpp>
+#include <dihedra/core/file_io.hpp>
+#include <dihedra/format/compressed_field.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <istream>
+#include <numbers>
+#include <optional>
+#include <ostream>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace dihedra::format {
+
+using namespace detail;
+
+namespace {
+
+// --- the numbers of DAFQ.md ---
+constexpr std::array<std::uint8_t, 8> kQMagic{0x89, 'D', 'A', 'Q', 0x0D, 0x0A, 0x1A, 0x0A};
+constexpr std::size_t kGroupHeader = 24;   // QANG: selection..reserved (8), n_indices, stream_size
+constexpr std::size_t kConnHeader = 8;     // CONN: coding u32, reserved u32
+constexpr std::size_t kMaxGroups = 2;
+constexpr std::uint64_t kMaxStream = std::uint64_t{1} << 40;
+
+/// A broken rule of a QANG payload: the byte inside the payload, and what.
+struct GroupProblem {
+  std::uint64_t byte = 0;
+  std::string text;
+};
+
+enum class QKind { CONN, QANG, hist, END, unknown };
+QKind qkind_of(std::string_view tag) {
+  if (tag == "CONN") return QKind::CONN;
+  if (tag == "QANG") return QKind::QANG;
+  if (tag == "hist") return QKind::hist;
+  if (tag == "END ") return QKind::END;
+  return QKind::unknown;
+}
+
+std::uint64_t packed_size(std::uint64_t n, int bits) { return (n * static_cast<std::uint64_t>(bits) + 7) / 8; }
+
+/// The rules of one QANG group (DAFQ.md 6.2) that need no topology, with the byte offset inside
+/// the payload of the field that breaks one (for the reader's messages).
+std::optional<GroupProblem> group_problem(const QuantizedAngles& g, std::uint64_t n_tets) {
+  const auto sel = static_cast<unsigned>(g.selection);
+  if (sel > 2) return GroupProblem{0, fmt::format("selection {} is not 0 (all), 1 (interior edges) or 2 (boundary edges)", sel)};
+  if (g.bits > kMaxIndexBits) return GroupProblem{1, fmt::format("bits {} exceeds {}", g.bits, kMaxIndexBits)};
+  const auto coding = static_cast<unsigned>(g.coding);
+  if (coding > 1) return GroupProblem{2, fmt::format("coding {} is not 0 (packed) or 1 (range)", coding)};
+  if (g.coding == IndexCoding::packed && g.context != 0)
+    return GroupProblem{3, fmt::format("context {} must be 0 for packed indices", g.context)};
+  if (g.bits == 0 && g.coding != IndexCoding::packed) return GroupProblem{2, "a 0-bit group must be packed (it has no indices to code)"};
+  if (g.context > kMaxContextModel) return GroupProblem{3, fmt::format("context model {} exceeds {}", g.context, kMaxContextModel)};
+  if ((g.context == 2 || g.context == 4) && g.bits > 12)
+    return GroupProblem{1, fmt::format("context model {} needs bits <= 12 (got {})", g.context, g.bits)};
+  if (g.omit_closing && g.selection == AngleSelection::boundary_edges)
+    return GroupProblem{4, "omit_closing is set on the boundary-edge group (only interior edges have a 2 pi sum)"};
+  if (g.n_indices > 6 * n_tets) return GroupProblem{8, fmt::format("n_indices {} exceeds 6 x n_tets = {}", g.n_indices, 6 * n_tets)};
+  if (g.codebook.size() != (std::size_t{1} << g.bits))
+    return GroupProblem{kGroupHeader, fmt::format("codebook has {} samples, not 2^bits = {}", g.codebook.size(), std::size_t{1} << g.bits)};
+  for (std::size_t i = 0; i < g.codebook.size(); ++i) {
+    const double s = g.codebook[i];
+    if (!std::isfinite(s) || s < 0 || s > std::numbers::pi)
+      return GroupProblem{kGroupHeader + 8 * i, fmt::format("codebook sample {} = {} is not finite in [0, pi]", i, s)};
+    if (i && s < g.codebook[i - 1])
+      return GroupProblem{kGroupHeader + 8 * i, fmt::format("codebook sample {} = {} is below sample {} = {} (must be nondecreasing)", i, s, i - 1, g.codebook[i - 1])};
+  }
+  const std::uint64_t stream_at = kGroupHeader + 8 * g.codebook.size();
+  if (g.coding == IndexCoding::packed) {
+    const std::uint64_t want = packed_size(g.n_indices, g.bits);
+    if (g.stream.size() != want)
+      return GroupProblem{16, fmt::format("packed stream of {} bytes, not ceil(n_indices x bits / 8) = {}", g.stream.size(), want)};
+    const std::uint64_t used_bits = g.n_indices * g.bits;
+    if (used_bits % 8 && (g.stream.back() >> (used_bits % 8)) != 0)
+      return GroupProblem{stream_at + g.stream.size() - 1, "unused high bits of the last packed byte are not 0"};
+  } else if (g.n_indices == 0 ? !g.stream.empty() : g.stream.size() < 5) {
+    return GroupProblem{16, fmt::format("range-coded stream of {} bytes for {} indices (5 bytes at least, none for 0 indices)", g.stream.size(), g.n_indices)};
+  }
+  return std::nullopt;
+}
+
+/// The rules across groups (DAFQ.md 6.2): {all} or {interior edges, boundary edges}.
+std::optional<std::string> groups_problem(const std::vector<QuantizedAngles>& groups) {
+  if (groups.empty()) return "missing required chunk QANG";
+  if (groups.size() > kMaxGroups) return fmt::format("{} QANG chunks (at most {})", groups.size(), kMaxGroups);
+  const bool has_all = std::any_of(groups.begin(), groups.end(), [](auto& g) { return g.selection == AngleSelection::all; });
+  if (has_all && groups.size() != 1) return "a QANG group selecting all angles must be the only one";
+  if (groups.size() == 2 && groups[0].selection == groups[1].selection)
+    return fmt::format("two QANG groups select the same angles ({})", static_cast<unsigned>(groups[0].selection));
+  if (groups.size() == 1 && !has_all) return "a single QANG group must select all angles (selection 0)";
+  return std::nullopt;
+}
+
+Bytes header_bytes(const CompressedField& f) {
+  Bytes h(kQMagic.begin(), kQMagic.end());
+  put_u16(h, kCompressedFieldMajor);
+  put_u16(h, kCompressedFieldMinor);
+  put_u32(h, 0);
+  put_u64(h, f.n_vertices);
+  put_u64(h, f.n_tets);
+  return h;
+}
+
+Bytes conn_payload(const CompressedField& f) {
+  Bytes b;
+  put_u32(b, f.connectivity_coding);
+  put_u32(b, 0);
+  b.insert(b.end(), f.connectivity.begin(), f.connectivity.end());
+  return b;
+}
+
+Bytes group_payload(const QuantizedAngles& g) {
+  Bytes b;
+  for (std::uint8_t v : {static_cast<std::uint8_t>(g.selection), g.bits, static_cast<std::uint8_t>(g.coding), g.context,
+                         static_cast<std::uint8_t>(g.omit_closing ? 1 : 0), std::uint8_t{0}, std::uint8_t{0}, std::uint8_t{0}})
+    b.push_back(v);
+  put_u64(b, g.n_indices);
+  put_u64(b, g.stream.size());
+  put_f64_array(b, g.codebook.data(), g.codebook.size());
+  b.insert(b.end(), g.stream.begin(), g.stream.end());
+  return b;
+}
+
+Bytes hist_payload(const std::vector<std::string>& lines) {
+  Bytes b;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (i) b.push_back('\n');
+    b.insert(b.end(), lines[i].begin(), lines[i].end());
+  }
+  return b;
+}
+
+} // namespace
+
+// ---------------------------------------------------------------------------------------------
+// validate, sizes
+
+void validate(const CompressedField& f, const std::string& name) {
+  const auto bad = [&](const std::string& what) { throw InvalidInput(name + ": " + what); };
+  if (f.n_vertices > kImplMaxCount) bad(fmt::format("n_vertices {} exceeds the limit {}", f.n_vertices, kImplMaxCount));
+  if (f.n_tets > kImplMaxCount) bad(fmt::format("n_tets {} exceeds the limit {}", f.n_tets, kImplMaxCount));
+  if (f.connectivity_coding != kConnectivityTetCoder1) bad(fmt::format("connectivity coding {} is not 1", f.connectivity_coding));
+  if (auto p = groups_problem(f.groups)) bad(*p);
+  for (std::size_t i = 0; i < f.groups.size(); ++i)
+    if (auto p = group_problem(f.groups[i], f.n_tets)) bad(fmt::format("QANG group {}: {}", i, p->text));
+  for (const auto& line : f.provenance)
+    if (line.find('\n') != std::string::npos) bad("a provenance line contains a line feed");
+  for (const auto& c : f.unknown_chunks)
+    if (c.tag.size() != 4 || !valid_tag(c.tag) || is_critical(c.tag) || qkind_of(c.tag) != QKind::unknown)
+      bad(fmt::format("carried chunk '{}' is not an unknown ancillary tag", c.tag));
+}
+
+CompressedSize compressed_size(const CompressedField& f) {
+  CompressedSize s;
+  const auto framed = [](std::uint64_t payload) { return kChunkHeaderSize + payload + pad_of(payload); };
+  s.connectivity = kConnHeader + f.connectivity.size();
+  s.total = kHeaderSize + framed(s.connectivity);
+  for (const auto& g : f.groups) {
+    const std::uint64_t p = kGroupHeader + 8 * g.codebook.size() + g.stream.size();
+    s.geometry += p;
+    s.codebooks += 8 * g.codebook.size();
+    s.total += framed(p);
+  }
+  if (!f.provenance.empty()) s.total += framed(hist_payload(f.provenance).size());
+  for (const auto& c : f.unknown_chunks) s.total += framed(c.payload.size());
+  s.total += framed(kEndRecord);
+  s.container = s.total - s.connectivity - s.geometry;
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writer
+
+void write_compressed_field(std::ostream& out, const CompressedField& f, const std::string& name) {
+  validate(f, name);
+  std::uint64_t written = 0;
+  const auto put = [&](const std::uint8_t* p, std::size_t n) {
+    out.write(reinterpret_cast<const char*>(p), static_cast<std::streamsize>(n));
+    if (!out) throw IoError(fmt::format("{}: write failed at byte {}", name, written));
+    written += n;
+  };
+  std::uint32_t n_chunks = 0;
+  const auto chunk = [&](std::string_view tag, const Bytes& payload) {
+    Bytes head(tag.begin(), tag.end());
+    put_u32(head, chunk_crc(tag, payload.size(), payload.data()));
+    put_u64(head, payload.size());
+    put(head.data(), head.size());
+    put(payload.data(), payload.size());
+    static constexpr std::uint8_t kZeros[kAlign] = {};
+    put(kZeros, pad_of(payload.size()));
+    ++n_chunks;
+  };
+  const Bytes header = header_bytes(f);
+  put(header.data(), header.size());
+  chunk("CONN", conn_payload(f));
+  for (const auto& g : f.groups) chunk("QANG", group_payload(g));
+  if (!f.provenance.empty()) chunk("hist", hist_payload(f.provenance));
+  for (const auto& c : f.unknown_chunks) chunk(c.tag, c.payload);
+  Bytes end;
+  put_u32(end, crc32_of(header.data(), header.size()));
+  put_u32(end, n_chunks);
+  chunk("END ", end);
+  out.flush();
+  if (!out) throw IoError(name + ": write failed while flushing");
+}
+
+void write_compressed_field(const std::string& path, const CompressedField& field) {
+  OutputFile file(path, /*binary=*/true);
+  write_compressed_field(file.stream(), field, file.display_name());
+  file.commit();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reader: one forward pass, sizes checked before allocation, every problem names its byte.
+
+namespace {
+
+class CompressedReader {
+public:
+  CompressedReader(std::istream& in, const std::string& name) : in_(in), name_(name) {
+    const auto at = in.tellg();
+    base_ = at >= 0 ? static_cast<std::uint64_t>(at) : 0;
+  }
+
+  CompressedField read() {
+    CompressedField f;
+    const Bytes header = read_header(f);
+    bool seen_conn = false, seen_hist = false;
+    std::uint32_t n_chunks = 0;
+    for (;;) {
+      const std::uint64_t start = pos_;
+      std::uint8_t head[kChunkHeaderSize];
+      const std::size_t got = read_some(head, kChunkHeaderSize);
+      if (got == 0) fail(start, fmt::format("truncated: the input ends after {} chunks without the END chunk", n_chunks));
+      if (got < kChunkHeaderSize) fail(pos_, "truncated: end of input inside a chunk header");
+      const std::string tag(reinterpret_cast<const char*>(head), 4);
+      if (!valid_tag(tag)) fail(start, "corrupt chunk tag: not a letter and 3 printable ASCII bytes");
+      const QKind kind = qkind_of(tag);
+      if (kind == QKind::unknown && is_critical(tag))
+        fail(start, fmt::format("unknown critical chunk {} (upper-case first letter): written by a newer writer", tag));
+      if ((kind == QKind::CONN && seen_conn) || (kind == QKind::hist && seen_hist)) fail(start, fmt::format("duplicate chunk {}", tag));
+      if (kind == QKind::QANG && f.groups.size() == kMaxGroups) fail(start, fmt::format("more than {} QANG chunks", kMaxGroups));
+      const std::uint64_t size = get_u64(head + kOffPayloadSize);
+      if (auto p = size_problem(kind, size)) fail(start + kOffPayloadSize, fmt::format("chunk {}: {}", tag, *p));
+      const std::uint64_t payload_start = pos_;
+      Bytes payload;
+      read_payload(payload, size, tag);
+      const std::uint32_t stored = get_u32(head + kOffCrc), computed = chunk_crc(tag, size, payload.data());
+      if (stored != computed)
+        fail(start + kOffCrc, fmt::format("chunk {}: CRC mismatch (stored {:08x}, computed {:08x}): the chunk is damaged", tag, stored, computed));
+      read_pad(size, tag);
+      switch (kind) {
+        case QKind::CONN: decode_conn(payload, payload_start, f); seen_conn = true; break;
+        case QKind::QANG: f.groups.push_back(decode_group(payload, payload_start, f.n_tets, tag)); break;
+        case QKind::hist: decode_hist(payload, f); seen_hist = true; break;
+        case QKind::unknown: f.unknown_chunks.push_back({tag, std::move(payload)}); break;
+        case QKind::END:
+          check_end(payload, payload_start, header, n_chunks);
+          if (!seen_conn) fail(start, "missing required chunk CONN");
+          if (auto p = groups_problem(f.groups)) fail(start, *p);
+          return f;
+      }
+      ++n_chunks;
+    }
+  }
+
+private:
+  [[noreturn]] void fail(std::uint64_t at, const std::string& what) const {
+    throw FormatError(fmt::format("{}: byte {}: {}", name_, base_ + at, what));
+  }
+
+  std::size_t read_some(std::uint8_t* dst, std::size_t n) {
+    in_.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(n));
+    const auto got = static_cast<std::size_t>(in_.gcount());
+    pos_ += got;
+    return got;
+  }
+
+  Bytes read_header(CompressedField& f) {
+    Bytes h(kHeaderSize);
+    const std::size_t got = read_some(h.data(), kQMagic.size());
+    if (got == 0) fail(0, "empty input: not a dihedra compressed angle field");
+    if (!std::equal(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(got), kQMagic.begin())) {
+      std::string why = "not a dihedra compressed angle field: bad magic (expected 89 44 41 51 0d 0a 1a 0a)";
+      if (got >= 4 && h[0] == 0x89 && h[1] == 'D' && h[2] == 'A' && h[3] == 'F') why += " - this is an uncompressed angle field (.daf): use angles-quantize --bits N to compress it";
+      else if (got >= 4 && h[0] == 0x89 && h[1] == 'D' && h[2] == 'A' && h[3] == 'Q') why += " - the signature is damaged after byte 3: a text-mode (line-ending) conversion?";
+      fail(0, why);
+    }
+    if (got < kQMagic.size() || read_some(h.data() + got, kHeaderSize - got) < kHeaderSize - got)
+      fail(pos_, "truncated: end of input inside the 32-byte header");
+    const std::uint16_t major = get_u16(&h[kOffMajor]), minor = get_u16(&h[kOffMinor]);
+    if (major != kCompressedFieldMajor)
+      fail(kOffMajor, fmt::format("format version {}.{} is {} this reader ({}.x)", major, minor,
+                                  major > kCompressedFieldMajor ? "newer than" : "not one known to", kCompressedFieldMajor));
+    if (const std::uint32_t flags = get_u32(&h[kOffFlags]); flags != 0)
+      fail(kOffFlags, fmt::format("reserved flags {:#010x} are set (must be 0 in version 1.x)", flags));
+    f.n_vertices = get_u64(&h[kOffVertices]);
+    f.n_tets = get_u64(&h[kOffTets]);
+    if (f.n_vertices > kImplMaxCount) fail(kOffVertices, fmt::format("n_vertices {} exceeds this reader's limit {}", f.n_vertices, kImplMaxCount));
+    if (f.n_tets > kImplMaxCount) fail(kOffTets, fmt::format("n_tets {} exceeds this reader's limit {}", f.n_tets, kImplMaxCount));
+    return h;
+  }
+
+  static std::optional<std::string> size_problem(QKind kind, std::uint64_t size) {
+    switch (kind) {
+      case QKind::CONN:
+        if (size < kConnHeader || size > kConnHeader + kMaxStream) return fmt::format("payload_size {} is not in [8, 8 + 2^40]", size);
+        return std::nullopt;
+      case QKind::QANG: {
+        // Header, codebook (at most 2^16 samples), stream (the growing read bounds what a corrupt
+        // size can allocate; the exact size is checked against the group's fields once read).
+        const std::uint64_t most = kGroupHeader + 8 * (std::uint64_t{1} << kMaxIndexBits) + kMaxStream;
+        if (size < kGroupHeader + 8 || size > most) return fmt::format("payload_size {} is not in [{}, {}]", size, kGroupHeader + 8, most);
+        return std::nullopt;
+      }
+      case QKind::hist:
+        if (size > kMaxHistBytes) return fmt::format("payload_size {} exceeds the limit {} bytes", size, kMaxHistBytes);
+        return std::nullopt;
+      case QKind::END:
+        if (size != kEndRecord) return fmt::format("payload_size {} is not {}", size, kEndRecord);
+        return std::nullopt;
+      case QKind::unknown:
+        if (size > kMaxAncillaryBytes) return fmt::format("payload_size {} exceeds the limit {} bytes", size, kMaxAncillaryBytes);
+        return std::nullopt;
+    }
+    return std::nullopt;
+  }
+
+  /// Grow the buffer as bytes arrive (from 1 MiB, doubling): a corrupt size fails with
+  /// "truncated" at the end of the input instead of allocating what it claims.
+  void read_payload(Bytes& buf, std::uint64_t size, const std::string& tag) {
+    const std::uint64_t first = std::uint64_t{1} << 20;
+    for (std::uint64_t have = 0; have < size;) {
+      const std::uint64_t next = std::min(size, std::max(first, 2 * have));
+      buf.resize(next);
+      const std::size_t got = read_some(buf.data() + have, next - have);
+      if (got < next - have)
+        fail(pos_, fmt::format("truncated: end of input inside chunk {} ({} of {} payload bytes)", tag, have + got, size));
+      have = next;
+    }
+  }
+
+  void read_pad(std::uint64_t size, const std::string& tag) {
+    std::uint8_t pad[kAlign];
+    const std::size_t n = pad_of(size);
+    const std::uint64_t start = pos_;
+    if (read_some(pad, n) < n) fail(pos_, fmt::format("truncated: end of input inside the pad of chunk {}", tag));
+    for (std::size_t i = 0; i < n; ++i)
+      if (pad[i] != 0) fail(start + i, fmt::format("chunk {}: pad byte is {:#04x} (must be 0)", tag, pad[i]));
+  }
+
+  void check_end(const Bytes& p, std::uint64_t at, const Bytes& header, std::uint32_t n_chunks) const {
+    if (get_u32(p.data()) != crc32_of(header.data(), header.size())) fail(at, "END: header CRC mismatch: the 32-byte header is damaged");
+    if (const std::uint32_t said = get_u32(p.data() + 4); said != n_chunks)
+      fail(at + 4, fmt::format("END: the field holds {} chunks but END counts {}: a chunk was lost or added", n_chunks, said));
+  }
+
+  void decode_conn(const Bytes& b, std::uint64_t at, CompressedField& f) const {
+    f.connectivity_coding = get_u32(b.data());
+    if (f.connectivity_coding != kConnectivityTetCoder1)
+      fail(at, fmt::format("chunk CONN: connectivity coding {} is not one this reader knows (1)", f.connectivity_coding));
+    if (const std::uint32_t r = get_u32(b.data() + 4); r != 0) fail(at + 4, fmt::format("chunk CONN: reserved field is {} (must be 0)", r));
+    f.connectivity.assign(b.begin() + kConnHeader, b.end());
+  }
+
+  QuantizedAngles decode_group(const Bytes& b, std::uint64_t at, std::uint64_t n_tets, const std::string& tag) const {
+    QuantizedAngles g;
+    g.selection = static_cast<AngleSelection>(b[0]);
+    g.bits = b[1];
+    g.coding = static_cast<IndexCoding>(b[2]);
+    g.context = b[3];
+    if (b[4] > 1) fail(at + 4, fmt::format("chunk {}: omit_closing {} is not 0 or 1", tag, b[4]));
+    g.omit_closing = b[4] == 1;
+    for (int i = 5; i < 8; ++i)
+      if (b[i] != 0) fail(at + i, fmt::format("chunk {}: reserved byte is {:#04x} (must be 0)", tag, b[i]));
+    if (g.bits > kMaxIndexBits) fail(at + 1, fmt::format("chunk {}: bits {} exceeds {}", tag, g.bits, kMaxIndexBits));
+    g.n_indices = get_u64(b.data() + 8);
+    const std::uint64_t stream_size = get_u64(b.data() + 16);
+    const std::uint64_t n_samples = std::uint64_t{1} << g.bits;
+    const std::uint64_t want = kGroupHeader + 8 * n_samples + stream_size;
+    if (stream_size > kMaxStream || want != b.size())
+      fail(at + 16, fmt::format("chunk {}: payload_size {} is not 24 + 8 x 2^bits ({}) + stream_size ({}) = {}", tag, b.size(),
+                                n_samples, stream_size, want));
+    g.codebook.resize(n_samples);
+    get_f64_array(b.data() + kGroupHeader, n_samples, g.codebook.data());
+    g.stream.assign(b.begin() + static_cast<std::ptrdiff_t>(kGroupHeader + 8 * n_samples), b.end());
+    if (auto p = group_problem(g, n_tets)) fail(at + p->byte, fmt::format("chunk {}: {}", tag, p->text));
+    return g;
+  }
+
+  static void decode_hist(const Bytes& b, CompressedField& f) {
+    std::string line;
+    for (std::uint8_t c : b) {
+      if (c == '\n') f.provenance.push_back(std::exchange(line, {}));
+      else line.push_back(static_cast<char>(c));
+    }
+    f.provenance.push_back(std::move(line));
+  }
+
+  std::istream& in_;
+  const std::string& name_;
+  std::uint64_t base_ = 0, pos_ = 0;
+};
+
+} // namespace
+
+CompressedField read_compressed_field(std::istream& in, const std::string& name) { return CompressedReader(in, name).read(); }
+
+CompressedField read_compressed_field(const std::string& path) {
+  InputFile file(path);
+  return read_compressed_field(file.stream(), file.display_name());
+}
+
+} // namespace dihedra::format

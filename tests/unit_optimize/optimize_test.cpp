@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The optimization pipeline of Sec. 5.4 in process: mesh2angles | angles-edit optimize |
+// angles-flatten | angles2mesh on tangled meshes of genus 0 and 1. The result must have zero
+// inverted tets, the input's tets, and every boundary vertex exactly where it was.
+#include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/summary.hpp>
+#include <dihedra/apps/generate.hpp>
+#include <dihedra/apps/optimize.hpp>
+#include <dihedra/core/errors.hpp>
+#include <dihedra/flatten/flatten.hpp>
+#include <dihedra/reconstruct/reconstruct.hpp>
+
+#include <doctest/doctest.h>
+
+#include <map>
+#include <numbers>
+#include <set>
+
+using namespace dihedra;
+
+namespace {
+
+/// A square ring (genus 1): an n x n x 3 box grid without the cells of its central column.
+TetMesh ring_mesh(int n) {
+  const TetMesh box = apps::box_mesh(n, n, 3, Eigen::Vector3d::Zero(), Eigen::Vector3d(n, n, 3));
+  std::vector<Eigen::Vector4i> kept;
+  for (Eigen::Index t = 0; t < box.T.rows(); ++t) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) c += box.V.row(box.T(t, k)).transpose() / 4;
+    const bool hole = std::abs(c.x() - n / 2.0) < 1 && std::abs(c.y() - n / 2.0) < 1;
+    if (!hole) kept.push_back(box.T.row(t).transpose());
+  }
+  std::map<int, int> ids;
+  for (const auto& t : kept)
+    for (int k = 0; k < 4; ++k) ids.emplace(t[k], 0);
+  TetMesh ring;
+  ring.V.resize(static_cast<Eigen::Index>(ids.size()), 3);
+  int next = 0;
+  for (auto& [old, id] : ids) {
+    id = next;
+    ring.V.row(next++) = box.V.row(old);
+  }
+  ring.T.resize(static_cast<Eigen::Index>(kept.size()), 4);
+  for (std::size_t t = 0; t < kept.size(); ++t)
+    for (int k = 0; k < 4; ++k) ring.T(static_cast<Eigen::Index>(t), k) = ids[kept[t][k]];
+  return ring;
+}
+
+struct Untangled {
+  int inverted_before = 0, inverted_after = 0;
+  double max_boundary_move = 0, min_deg = 0, max_deg = 0;
+  bool converged = false;
+};
+
+Untangled untangle(const TetMesh& tangled) {
+  Untangled u;
+  u.inverted_before = angles::tet_quality(tangled.V, tangled.T).n_inverted;
+  auto field = angles::angle_field_of(tangled);
+  apps::prepare_optimization(field);
+  flatten::Options o;
+  o.immersion = reconstruct::positions_for_flattening;
+  const auto r = flatten::flatten(field, o);
+  u.converged = r.converged;
+  const auto rec = reconstruct::reconstruct(field);
+  CHECK(rec.report.mode == "fixed");
+  u.inverted_after = angles::tet_quality(rec.V, tangled.T).n_inverted;
+  const TriIndices F = boundary_faces(tangled.T);
+  std::set<int> boundary(F.data(), F.data() + F.size());
+  for (const int v : boundary) u.max_boundary_move = std::max(u.max_boundary_move, (rec.V.row(v) - tangled.V.row(v)).norm());
+  const DihedralAngles a = angles::dihedral_angles(rec.V, tangled.T);
+  u.min_deg = a.minCoeff() * 180 / std::numbers::pi;
+  u.max_deg = a.maxCoeff() * 180 / std::numbers::pi;
+  return u;
+}
+
+void check_untangled(const TetMesh& mesh, const char* name) {
+  const apps::Tangled t = apps::tangled(mesh, 0.1, 7);
+  TetMesh tangled = mesh;
+  tangled.V = t.V;
+  const Untangled u = untangle(tangled);
+  MESSAGE(std::string(name) << ": " << mesh.T.rows() << " tets, inverted " << u.inverted_before << " -> " << u.inverted_after
+               << ", dihedral " << u.min_deg << " .. " << u.max_deg << " deg, boundary moved " << u.max_boundary_move);
+  CHECK(u.inverted_before >= mesh.T.rows() / 10);
+  CHECK(u.converged);
+  CHECK(u.inverted_after == 0);
+  CHECK(u.max_boundary_move == 0);  // bit for bit: fixed vertices are copied, not solved for
+  CHECK(u.min_deg > 0);
+}
+
+} // namespace
+
+TEST_CASE("optimize: the tangle generator inverts the asked fraction and keeps the boundary") {
+  const TetMesh ball = apps::ball_mesh(6);
+  const apps::Tangled t = apps::tangled(ball, 0.1, 3);
+  CHECK(t.fraction_inverted >= 0.1);
+  CHECK(t.fraction_inverted < 0.2);
+  const TriIndices F = boundary_faces(ball.T);
+  for (Eigen::Index i = 0; i < F.size(); ++i) CHECK(t.V.row(F.data()[i]) == ball.V.row(F.data()[i]));
+  CHECK(apps::tangled(ball, 0.1, 3).V == t.V);  // seeded
+  CHECK_THROWS_AS((void)apps::tangled(ball, 1.5, 3), InvalidInput);
+}
+
+TEST_CASE("optimize: a tangled ball comes back untangled with its boundary") {
+  check_untangled(apps::ball_mesh(6), "ball_mesh(6)");
+}
+
+TEST_CASE("optimize: a tangled ring of genus 1 comes back untangled with its boundary") {
+  const TetMesh ring = ring_mesh(6);
+  CHECK(angles::tet_quality(ring.V, ring.T).n_inverted == 0);
+  check_untangled(ring, "ring_mesh(6)");
+}

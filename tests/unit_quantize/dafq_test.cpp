@@ -1,0 +1,200 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The .dafq container (formats/DAFQ.md): round trip bit for bit, the header and chunk tables
+// read with an independent decoder, truncation at every byte, every single-byte flip, damaged
+// streams behind a valid CRC, and the usual wrong inputs.
+#include "test_support.hpp"
+
+#include <dihedra/angles/summary.hpp>
+#include <dihedra/apps/quantize.hpp>
+#include <dihedra/core/errors.hpp>
+#include <dihedra/format/compressed_field.hpp>
+
+#include <doctest/doctest.h>
+#include <zlib.h>
+
+#include <cstring>
+#include <sstream>
+
+using namespace dihedra;
+using Bytes = std::vector<std::uint8_t>;
+
+namespace {
+
+format::CompressedField sample(bool two_groups) {
+  apps::QuantizeOptions o;
+  o.bits = 3;
+  o.entropy = true;
+  if (two_groups) o.boundary_bits = 4;
+  auto q = apps::quantize(angles::angle_field_of(test::cube_mesh(2, 0.2, 1)), o);
+  q.file.provenance = {"mesh2angles cube.mesh", "angles-quantize --bits 3"};
+  if (two_groups) q.file.unknown_chunks.push_back({"zfut", {1, 2, 3}});
+  return q.file;
+}
+
+Bytes to_bytes(const format::CompressedField& f) {
+  std::ostringstream out;
+  format::write_compressed_field(out, f, "mem");
+  const std::string s = out.str();
+  return Bytes(s.begin(), s.end());
+}
+
+format::CompressedField from_bytes(const Bytes& b) {
+  std::istringstream in(std::string(b.begin(), b.end()));
+  return format::read_compressed_field(in, "mem.dafq");
+}
+
+/// The FormatError message of reading `b` AND decoding it, or "" when both succeed.
+std::string error_of(const Bytes& b) {
+  try {
+    (void)apps::dequantize(from_bytes(b), "mem.dafq");
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::uint64_t u64_at(const Bytes& b, std::size_t at) {
+  std::uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | b[at + static_cast<std::size_t>(i)];
+  return v;
+}
+
+void require_equal(const format::CompressedField& a, const format::CompressedField& b) {
+  CHECK(a.n_vertices == b.n_vertices);
+  CHECK(a.n_tets == b.n_tets);
+  CHECK(a.connectivity == b.connectivity);
+  REQUIRE(a.groups.size() == b.groups.size());
+  for (std::size_t i = 0; i < a.groups.size(); ++i) {
+    const auto &x = a.groups[i], &y = b.groups[i];
+    CHECK(x.selection == y.selection);
+    CHECK(x.bits == y.bits);
+    CHECK(x.coding == y.coding);
+    CHECK(x.context == y.context);
+    CHECK(x.omit_closing == y.omit_closing);
+    CHECK(x.n_indices == y.n_indices);
+    CHECK(std::memcmp(x.codebook.data(), y.codebook.data(), 8 * x.codebook.size()) == 0);
+    CHECK(x.stream == y.stream);
+  }
+  CHECK(a.provenance == b.provenance);
+  REQUIRE(a.unknown_chunks.size() == b.unknown_chunks.size());
+  for (std::size_t i = 0; i < a.unknown_chunks.size(); ++i) CHECK(a.unknown_chunks[i].payload == b.unknown_chunks[i].payload);
+}
+
+} // namespace
+
+TEST_CASE("dafq: write then read gives the same field and the same bytes") {
+  for (const bool two : {false, true}) {
+    const format::CompressedField f = sample(two);
+    const Bytes bytes = to_bytes(f);
+    const format::CompressedField back = from_bytes(bytes);
+    require_equal(f, back);
+    CHECK(to_bytes(back) == bytes);
+    CHECK(format::compressed_size(f).total == bytes.size());
+  }
+}
+
+TEST_CASE("dafq: header and chunks follow the byte tables of the spec") {
+  const format::CompressedField f = sample(true);
+  const Bytes b = to_bytes(f);
+  const Bytes magic{0x89, 'D', 'A', 'Q', 0x0D, 0x0A, 0x1A, 0x0A};
+  CHECK(Bytes(b.begin(), b.begin() + 8) == magic);
+  CHECK(b[8] == 1);
+  CHECK(b[10] == 0);
+  CHECK(u64_at(b, 16) == f.n_vertices);
+  CHECK(u64_at(b, 24) == f.n_tets);
+  // Walk the chunks: tag, crc of tag + size + payload, size, payload, zero pad to 8.
+  std::size_t at = 32;
+  std::vector<std::string> tags;
+  while (at < b.size()) {
+    const std::string tag(b.begin() + static_cast<std::ptrdiff_t>(at), b.begin() + static_cast<std::ptrdiff_t>(at + 4));
+    const std::uint64_t size = u64_at(b, at + 8);
+    uLong crc = crc32(0, b.data() + at, 4);
+    crc = crc32(crc, b.data() + at + 8, 8);
+    crc = crc32(crc, b.data() + at + 16, static_cast<uInt>(size));
+    CHECK(static_cast<std::uint32_t>(b[at + 4] | b[at + 5] << 8 | b[at + 6] << 16 | static_cast<std::uint32_t>(b[at + 7]) << 24) == crc);
+    if (tag == "QANG") {
+      const std::size_t p = at + 16;
+      const int bits = b[p + 1];
+      CHECK(size == 24 + 8 * (std::uint64_t{1} << bits) + u64_at(b, p + 16));
+      CHECK(b[p + 5] == 0);
+    }
+    tags.push_back(tag);
+    at += 16 + size + (8 - size % 8) % 8;
+  }
+  CHECK(tags == std::vector<std::string>{"CONN", "QANG", "QANG", "hist", "zfut", "END "});
+}
+
+TEST_CASE("dafq: truncation at every byte is rejected") {
+  const Bytes good = to_bytes(sample(true));
+  for (std::size_t n = 0; n < good.size(); ++n) {
+    const std::string m = error_of(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
+    CHECK_MESSAGE(m.find(n == 0 ? "empty input" : "truncated") != std::string::npos, "cut at " << n << ": " << m);
+  }
+}
+
+TEST_CASE("dafq: every single byte flip is rejected") {
+  const Bytes good = to_bytes(sample(true));
+  int flips = 0;
+  for (std::size_t i = 0; i < good.size(); ++i)
+    for (const std::uint8_t mask : {0x01, 0x80, 0xFF}) {
+      Bytes bad = good;
+      bad[i] ^= mask;
+      CHECK_MESSAGE(!error_of(bad).empty(), "flip of byte " << i << " mask " << int(mask) << " was accepted");
+      ++flips;
+    }
+  MESSAGE(flips << " flips of " << good.size() << " bytes rejected");
+}
+
+TEST_CASE("dafq: damaged streams behind valid CRCs are rejected") {
+  const format::CompressedField good = sample(false);
+  // A byte of each stream changed, the file rewritten (so every CRC is right again): the
+  // decoder must throw FormatError or decode something, never crash or throw another type.
+  int rejected = 0, trials = 0;
+  for (int which = 0; which < 2; ++which) {
+    const std::size_t n = which == 0 ? good.connectivity.size() : good.groups[0].stream.size();
+    for (std::size_t i = 0; i < n; ++i)
+      for (const std::uint8_t mask : {0x01, 0x10, 0xFF}) {
+        format::CompressedField bad = good;
+        (which == 0 ? bad.connectivity[i] : bad.groups[0].stream[i]) ^= mask;
+        ++trials;
+        try {
+          (void)apps::dequantize(bad, "mem");
+        } catch (const FormatError&) {
+          ++rejected;
+        }
+      }
+  }
+  MESSAGE(rejected << " of " << trials << " damaged streams rejected (the rest decode to other values)");
+  CHECK(rejected > trials / 2);
+  // Counts that do not match the mesh.
+  format::CompressedField bad = good;
+  bad.groups[0].n_indices -= 1;
+  CHECK_THROWS_WITH_AS((void)apps::dequantize(bad, "mem"), doctest::Contains("indices"), FormatError);
+  bad = good;
+  bad.n_tets += 1;
+  CHECK_THROWS_AS((void)apps::dequantize(bad, "mem"), FormatError);
+}
+
+TEST_CASE("dafq: wrong inputs are named") {
+  const Bytes good = to_bytes(sample(false));
+  CHECK(error_of({}).find("empty input") != std::string::npos);
+  Bytes daf = good;
+  daf[3] = 'F';
+  CHECK(error_of(daf).find("uncompressed angle field (.daf)") != std::string::npos);
+  Bytes lf = good;
+  lf.erase(lf.begin() + 4);  // CR LF -> LF
+  CHECK(error_of(lf).find("bad magic") != std::string::npos);
+  Bytes future = good;
+  future[8] = 2;
+  CHECK(error_of(future).find("format version 2.0 is newer") != std::string::npos);
+  Bytes flags = good;
+  flags[12] = 1;
+  CHECK(error_of(flags).find("reserved flags") != std::string::npos);
+  // validate() refuses what the reader would refuse.
+  format::CompressedField f = sample(false);
+  f.groups[0].codebook[1] = -1;
+  CHECK_THROWS_AS(format::validate(f, "mem"), InvalidInput);
+  f = sample(false);
+  f.groups.push_back(f.groups[0]);
+  CHECK_THROWS_WITH_AS(format::validate(f, "mem"), doctest::Contains("only one"), InvalidInput);
+}
