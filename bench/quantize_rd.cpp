@@ -21,6 +21,7 @@
 //   Default: paper range-none range range-shape range-rdo bnd bnd-rdo bnd+.
 //   --write-cube N FILE: write cube_mesh(N, 0.2) to FILE (any mesh format) and stop
 //   --rates-only: print the geometry bits per vertex of each coding, without decoding
+//   --flatten-phases N: cap of the flattening phases per decode (default 3; the tool's is 12)
 //   --timing N: only time encode + decode + flatten + reconstruct of cube_mesh(N, 0.2) at 4 bits
 #include "test_support.hpp"
 
@@ -96,9 +97,13 @@ Positions quantize_positions(const Positions& V, int bits) {
 
 /// The options angles-flatten uses by default: without VPOS, an immersion found by
 /// reconstruction lets Gauss-Newton continue in positions space.
+/// Phases are capped (--flatten-phases, default 3) so that a decode on which flattening
+/// stalls cannot hold the table up for an hour; such rows say NOT-CONVERGED.
+int g_flatten_phases = 3;
 flatten::Options flatten_options() {
   flatten::Options o;
   o.immersion = reconstruct::positions_for_flattening;
+  o.max_phases = g_flatten_phases;
   return o;
 }
 
@@ -305,6 +310,7 @@ int main(int argc, char** argv) {
     else if (a == "--cube" && i + 1 < argc) cube_n = std::stoi(argv[++i]);
     else if (a == "--no-cube") cube = false;
     else if (a == "--rates-only") rates_only = true;
+    else if (a == "--flatten-phases" && i + 1 < argc) g_flatten_phases = std::stoi(argv[++i]);
     else if (a == "--write-cube" && i + 2 < argc) {  // the generated cube as a mesh file, for the tools
       const int n = std::stoi(argv[++i]);
       format::write_tet_mesh(argv[++i], test::cube_mesh(n, 0.2, 1));
