@@ -35,6 +35,8 @@ add_subdirectory(modules/angles)
 add_subdirectory(modules/flatten)
 add_subdirectory(modules/reconstruct)
 add_subdirectory(modules/apps)
+# Linked into every executable (tools, tests, benches): passive OpenMP waiting by default.
+add_library(dihedra_omp_wait_policy OBJECT tools/common/omp_wait_policy.cpp)
 if(DIHEDRA_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()

@@ -5,6 +5,7 @@
 // (getrusage) is its own. Prints the log-log slope of time against tets.
 // Usage: flatten_scaling [TETS ...]   (target sizes; default 5000 20000 40000 100000 364000)
 //        flatten_scaling --lbfgs ...   (the paper's solver instead)
+//        flatten_scaling --history ... (also each run's notes and per-iteration time and violation)
 #include <dihedra/angles/summary.hpp>
 #include <dihedra/angles/tetrahedralize.hpp>
 #include <dihedra/apps/edit.hpp>
@@ -73,6 +74,8 @@ struct Row {
   char solver[48] = {};
 };
 
+bool g_history = false;
+
 Row run(long target, bool lbfgs) {
   const dihedra::TetMesh mesh = ball(target);
   dihedra::format::AngleField field = dihedra::angles::angle_field_of(mesh);
@@ -80,6 +83,13 @@ Row run(long target, bool lbfgs) {
   dihedra::flatten::Options o;
   if (lbfgs) o.solver = dihedra::flatten::Solver::lbfgs;
   const auto r = dihedra::flatten::flatten(field, o);
+  if (g_history) {
+    for (const auto& note : r.notes) fmt::print("  note: {}\n", note);
+    for (const auto& p : r.history)
+      fmt::print("  phase {} it {:>3} t {:>7.2f} s  E {:.10e}  max violation {:.2e}\n", p.phase, p.iteration, p.seconds,
+                 p.energy, p.max_violation);
+    std::fflush(stdout);
+  }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   Row row{static_cast<long>(mesh.T.rows()), r.seconds, r.distance, std::max(r.violations.max_equality(), r.violations.max_inequality()),
@@ -91,6 +101,7 @@ Row run(long target, bool lbfgs) {
 bool run_isolated(long target, bool lbfgs, Row& row) {
   int fd[2];
   if (pipe(fd) != 0) return false;
+  std::fflush(stdout);  // the child must not print the parent's buffered lines again
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
@@ -113,6 +124,7 @@ int main(int argc, char** argv) {
   bool lbfgs = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--lbfgs")) lbfgs = true;
+    else if (!std::strcmp(argv[i], "--history")) g_history = true;
     else sizes.push_back(std::atol(argv[i]));
   }
   if (sizes.empty()) sizes = {5000, 20000, 40000, 100000, 364000};

@@ -213,6 +213,7 @@ std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, Di
 Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, DihedralAngles& theta, const Options& o,
                          Recorder& rec, std::vector<std::string>& notes) {
   Outcome out;
+  const double t0 = rec.seconds();
   detail::GaussNewton gn(problem, space);
   // The edge rows of the lengths system couple whole wheels: conjugate gradients make no
   // headway on it (the penalty rows weigh 1e6 more than the objective), so without an
@@ -221,6 +222,9 @@ Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, Di
     notes.push_back(fmt::format("lengths not used: its factorization would take {:.0f} GFlop", gn.factor_flops() / 1e9));
     return out;
   }
+  notes.push_back(fmt::format("{} space: {} unknowns, set-up {:.2f} s, factorization {:.2g} GFlop, steps by {}",
+                              space.name(), space.n_unknowns(), rec.seconds() - t0, gn.factor_flops() / 1e9,
+                              gn.direct() ? "CHOLMOD (factor-preconditioned CG between factorizations)" : "Jacobi-preconditioned CG"));
   detail::GaussNewtonSettings s;
   if (o.max_iterations > 0) s.max_iterations = o.max_iterations;
   Eigen::VectorXd z = space.start();
@@ -237,6 +241,8 @@ Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, Di
       return phase > 1 && detail::max_violation(v) < o.tolerance;
     };
     const auto result = gn.run_phase(z, target, s, monitor);
+    notes.push_back(fmt::format("phase {}: {} iterations, {} factorizations so far", phase, result.iterations,
+                                gn.factorizations()));
     theta = gn.theta();
     if (detail::max_violation(gn.violations()) < o.tolerance) {
       out.converged = true;
@@ -255,10 +261,11 @@ Report flatten(format::AngleField& field, const Options& o) {
   if (o.max_phases < 1) throw InvalidInput("flatten: at least one phase is needed");
   if (o.lbfgs_memory < 1) throw InvalidInput("flatten: the L-BFGS memory must be at least 1");
   const DihedralAngles input = field.angles;
+  Recorder rec(o, input);  // times the whole call, set-up included
   Problem problem(field, o.theta_bound, o.alpha);
   Report report;
   report.theta_bound = problem.theta_bound();
-  Recorder rec(o, input);
+  report.notes.push_back(fmt::format("set-up (topology, constraints): {:.2f} s", rec.seconds()));
   DihedralAngles theta = input;
   Outcome outcome;
   if (o.solver == Solver::lbfgs) {

@@ -140,8 +140,12 @@ void GaussNewton::assemble(const DihedralAngles& target) {
   const auto& W = objective_weight();
   const double alpha = problem_.alpha();
   // Per-tet blocks in parallel into buffers, then a serial scatter (tets share unknowns).
-  std::vector<double> blocks(static_cast<std::size_t>(pairs) * n_tets), grads(static_cast<std::size_t>(k_) * n_tets),
-      fblocks(static_cast<std::size_t>(k_) * n_tets);
+  tet_blocks_.resize(static_cast<std::size_t>(pairs) * n_tets);
+  tet_grads_.resize(static_cast<std::size_t>(k_) * n_tets);
+  tet_fdiag_.resize(static_cast<std::size_t>(k_) * n_tets);
+  double* const blocks = tet_blocks_.data();
+  double* const grads = tet_grads_.data();
+  double* const fblocks = tet_fdiag_.data();
 #pragma omp parallel for schedule(static) if (n_tets >= kParallelTets)
   for (int t = 0; t < n_tets; ++t) {
     Eigen::Matrix<double, 6, 6> M = alpha * W;
@@ -157,14 +161,16 @@ void GaussNewton::assemble(const DihedralAngles& target) {
     }
     const Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>> G(
         jac_.data() + static_cast<std::size_t>(6 * k_) * t, 6, k_);
-    const Eigen::MatrixXd B = G.transpose() * M * G;
-    const Eigen::MatrixXd WG = alpha * W * G;
+    // At most 12 unknowns per tet (positions): fixed-capacity matrices stay on the stack.
+    using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxUnknownsPerTet, kMaxUnknownsPerTet>;
+    using Panel = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxUnknownsPerTet>;
+    const Block B = G.transpose() * M * G;
+    const Panel WG = alpha * W * G;
     for (int a = 0; a < k_; ++a) fblocks[static_cast<std::size_t>(k_) * t + a] = G.col(a).dot(WG.col(a));
-    const Eigen::VectorXd b = G.transpose() * gamma;
-    double* out = blocks.data() + static_cast<std::size_t>(pairs) * t;
+    double* out = blocks + static_cast<std::size_t>(pairs) * t;
     for (int a = 0, p = 0; a < k_; ++a)
       for (int c = a; c < k_; ++c) out[p++] = B(a, c);
-    std::copy(b.data(), b.data() + k_, grads.data() + static_cast<std::size_t>(k_) * t);
+    Eigen::Map<Eigen::VectorXd>(grads + static_cast<std::size_t>(k_) * t, k_).noalias() = G.transpose() * gamma;
   }
   double* H = H_.valuePtr();
   std::fill(H, H + H_.nonZeros(), 0.0);
@@ -174,7 +180,7 @@ void GaussNewton::assemble(const DihedralAngles& target) {
     for (int a = 0; a < k_; ++a)
       fdiag_[tet_unknowns_[static_cast<std::size_t>(k_) * t + a]] += fblocks[static_cast<std::size_t>(k_) * t + a];
     const int* slots = tet_slots_.data() + static_cast<std::size_t>(pairs) * t;
-    const double* vals = blocks.data() + static_cast<std::size_t>(pairs) * t;
+    const double* vals = blocks + static_cast<std::size_t>(pairs) * t;
     for (int p = 0; p < pairs; ++p) H[slots[p]] += vals[p];
     for (int a = 0; a < k_; ++a)
       g_[tet_unknowns_[static_cast<std::size_t>(k_) * t + a]] += grads[static_cast<std::size_t>(k_) * t + a];

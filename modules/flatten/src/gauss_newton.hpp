@@ -21,8 +21,10 @@ inline constexpr double kDirectFlopLimit = 3e9;
 
 struct GaussNewtonSettings {
   int max_iterations = 100;
-  /// A phase ends after two accepted steps that each lower E by less than this fraction of E.
-  double relative_decrease = 1e-6;
+  /// A phase ends after two accepted steps that each lower E by less than this fraction of E
+  /// (past it, f changes in its sixth digit: on a 44k-tet ball, 1e-6 took 6 steps instead of 4
+  /// for a change of f by 2e-6 of itself).
+  double relative_decrease = 1e-5;
 };
 
 struct PhaseOutcome {
@@ -90,6 +92,9 @@ private:
   std::vector<int> diagonal_slots_;
   UpperMatrix H_;
   Eigen::VectorXd g_, fdiag_, shift_;
+  // Per-tet results of assemble(), kept between calls: at 44k tets they are 30 MB, and
+  // allocating them anew each time cost a page fault per 4 KiB (17% of the run time).
+  std::vector<double> tet_blocks_, tet_grads_, tet_fdiag_;
   Cholesky chol_;
   bool direct_ = true, have_factor_ = false;
   int factorizations_ = 0, skip_reuse_ = 0;

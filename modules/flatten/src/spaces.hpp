@@ -10,12 +10,15 @@
 
 namespace dihedra::flatten::detail {
 
+/// The most unknowns a tet's angles depend on in any space (positions: 4 vertices x 3).
+inline constexpr int kMaxUnknownsPerTet = 12;
+
 class ReducedSpace {
 public:
   virtual ~ReducedSpace() = default;
   virtual std::string name() const = 0;
   virtual int n_unknowns() const = 0;
-  /// k: every tet's angles depend on k unknowns.
+  /// k <= kMaxUnknownsPerTet: every tet's angles depend on k unknowns.
   virtual int unknowns_per_tet() const = 0;
   /// The k unknowns of tet t (distinct).
   virtual void tet_unknowns(int t, int* out) const = 0;
