@@ -35,7 +35,7 @@ void write_stats(const std::string& path, const fl::Report& r, const fl::Options
   s.set("solver", r.solver);
   s.set("converged", V{r.converged});
   s.set("phases", r.phases);
-  for (std::size_t i = 0; i < r.notes.size(); ++i) s.set(fmt::format("notes.{}", i), r.notes[i]);
+  s.set("notes", r.notes);
   s.set("iterations", r.iterations);
   s.set("seconds", V{r.seconds});
   s.set("options.theta_b", V{r.theta_bound});

@@ -62,7 +62,10 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) 
     return fail(usage, std::string(e.what()) + " (see --help)");
   }
   try {
-    return body();
+    OutputBatch outputs;  // every file of the run appears only when the whole body succeeded
+    const int code = body();
+    outputs.commit();
+    return code;
   } catch (const FormatError& e) {
     return fail(usage, e.what());
   } catch (const Error& e) {
@@ -116,9 +119,13 @@ std::string Stats::json() const {
         else if constexpr (std::is_same_v<T, long long>) out += std::to_string(v);
         else if constexpr (std::is_same_v<T, bool>) out += v ? "true" : "false";
         else if constexpr (std::is_same_v<T, std::string>) append_json_string(out, v);
-        else {
+        else if constexpr (std::is_same_v<T, std::vector<double>>) {
           out += '[';
           for (size_t i = 0; i < v.size(); ++i) { if (i) out += ", "; append_json_number(out, v[i]); }
+          out += ']';
+        } else {
+          out += '[';
+          for (size_t i = 0; i < v.size(); ++i) { if (i) out += ", "; append_json_string(out, v[i]); }
           out += ']';
         }
       }, *node.value);

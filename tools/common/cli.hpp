@@ -45,10 +45,10 @@ void warn(fmt::format_string<Args...> format, Args&&... args) {
 std::string invocation(int argc, char** argv);
 
 /// A flat-to-nested JSON object builder for --stats files: keys with dots ("topology.genus")
-/// become nested objects. Values: numbers, strings, bools, number lists.
+/// become nested objects. Values: numbers, strings, bools, number lists, string lists.
 class Stats {
 public:
-  using Value = std::variant<double, long long, bool, std::string, std::vector<double>>;
+  using Value = std::variant<double, long long, bool, std::string, std::vector<double>, std::vector<std::string>>;
   void set(const std::string& key, Value value);
   void set(const std::string& key, int value) { set(key, Value{static_cast<long long>(value)}); }
   void set(const std::string& key, const char* value) { set(key, Value{std::string(value)}); }

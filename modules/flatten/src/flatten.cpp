@@ -13,6 +13,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -38,6 +39,9 @@ std::string history_csv(const std::vector<Progress>& history) {
 namespace {
 
 using detail::Problem;
+
+/// Gauss-Newton steps per phase after the first (unless Options::max_iterations is set).
+constexpr int kLaterPhaseSteps = 10;
 
 /// Progress bookkeeping shared by both solvers.
 struct Recorder {
@@ -240,9 +244,15 @@ Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, Di
       // threshold (their Theta* is the previous solution, not the input).
       return phase > 1 && detail::max_violation(v) < o.tolerance;
     };
-    const auto result = gn.run_phase(z, target, s, monitor);
-    notes.push_back(fmt::format("phase {}: {} iterations, {} factorizations so far", phase, result.iterations,
-                                gn.factorizations()));
+    // Later phases start next to the solution: when a few steps do not bring the residual under
+    // the threshold, a fresh Theta* does it faster than more steps against the old one
+    // (anchor_tetgen_1.7k, 1 deg: phase 2 crawled from 7e-7 to 7e-7 in 100 steps, phase 3
+    // converged in one).
+    detail::GaussNewtonSettings phase_settings = s;
+    if (phase > 1 && o.max_iterations <= 0) phase_settings.max_iterations = std::min(s.max_iterations, kLaterPhaseSteps);
+    const auto result = gn.run_phase(z, target, phase_settings, monitor);
+    notes.push_back(fmt::format("phase {}: {} iterations; so far {} factorizations, {} CG iterations, {:.2f} s", phase,
+                                result.iterations, gn.factorizations(), gn.cg_iterations(), rec.seconds()));
     theta = gn.theta();
     if (detail::max_violation(gn.violations()) < o.tolerance) {
       out.converged = true;

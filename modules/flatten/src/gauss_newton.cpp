@@ -225,6 +225,7 @@ bool GaussNewton::solve_step(double lambda, Eigen::VectorXd& step) {
       const PcgResult r = pcg(rows_, shift_, -g_, step, 1e-6, 8,
                               [this](const Eigen::VectorXd& v, Eigen::VectorXd& w) { w = chol_.solve(v); });
       last_cg_iterations_ = r.iterations;
+      cg_iterations_ += r.iterations;
       if (r.relative_residual <= 1e-6 && step.allFinite()) return true;
       skip_reuse_ = 3;  // the matrix is moving: do not pay for failed attempts for a while
     } else if (skip_reuse_ > 0) {
@@ -242,6 +243,7 @@ bool GaussNewton::solve_step(double lambda, Eigen::VectorXd& step) {
   // decrease at a small fraction of the cost of an exact solve.
   const PcgResult r = pcg(rows_, shift_, -g_, step, 1e-2, 2000);
   last_cg_iterations_ = r.iterations;
+  cg_iterations_ += r.iterations;
   return step.allFinite() && r.iterations > 0;
 }
 

@@ -51,6 +51,7 @@ public:
   bool direct() const { return direct_; }
   double factor_flops() const { return chol_.factor_flops(); }
   int last_cg_iterations() const { return last_cg_iterations_; }
+  long cg_iterations() const { return cg_iterations_; }  ///< over all steps so far
   int factorizations() const { return factorizations_; }
 
   /// J^T J (upper triangle) and J^T r at the last energy() point (computed with Jacobians).
@@ -100,6 +101,7 @@ private:
   int factorizations_ = 0, skip_reuse_ = 0;
   SymmetricRows rows_;
   int last_cg_iterations_ = 0;
+  long cg_iterations_ = 0;
 
   DihedralAngles theta_;
   std::vector<double> jac_;

@@ -26,7 +26,7 @@ namespace dihedra::apps {
 [[nodiscard]] std::uint32_t nearest_sample(const std::vector<double>& codebook, double angle);
 
 /// How range-coded indices are modelled (field `context` of chunk QANG, DAFQ.md 7.4).
-enum class IndexContext : std::uint8_t {
+enum class IndexContext {
   none = 0,     ///< one adaptive model for the whole group
   column = 1,   ///< one model per column of the local edge order (the 6 angles of a tet differ)
   closing = 2,  ///< column, and the last angle of each interior edge coded as the difference
