@@ -5,6 +5,7 @@
 #include <dihedra/apps/edit.hpp>
 #include <dihedra/apps/interpolate.hpp>
 #include <dihedra/apps/optimize.hpp>
+#include <dihedra/apps/polycube.hpp>
 #include <dihedra/format/angle_field.hpp>
 #include <dihedra/format/prescription_text.hpp>
 
@@ -55,6 +56,56 @@ int interpolate(const Interpolation& in, const std::string& out, int argc, char*
   format::write_angle_field(out, field);
   return cli::ok;
 }
+// polycube: labels -> splits and boundary prescriptions (Sec. 5.1).
+int polycube(const Io& io, const std::string& labels_path, const std::string& write_labels, const std::string& stats_path,
+             const dihedra::apps::PolycubeOptions& opt, int argc, char** argv) {
+  namespace apps = dihedra::apps;
+  const cli::Stopwatch clock;
+  format::AngleField field = format::read_angle_field(io.in);
+  std::vector<format::FaceLabel> labels;
+  if (!labels_path.empty()) labels = apps::labels_for_boundary(apps::read_label_file(labels_path), field.tets, labels_path);
+  const apps::PolycubeReport r = apps::prepare_polycube(field, labels, opt);
+  cli::note("polycube: labels {} ({} boundary triangles, {} relabelled by the cleanup), {} patches", r.label_source,
+            r.n_boundary_faces, r.n_relabelled, r.n_patches);
+  cli::note("polycube: splits {} flat tet, {} face on a line, {} corner edge, {} edge sum: {} vertices, {} tets added",
+            r.n_split_flat_tet, r.n_split_line_face, r.n_split_corner_edge, r.n_split_edge_sum, r.n_vertices_added, r.n_tets_added);
+  cli::note("polycube: boundary edges {} flat (pi), {} convex (pi/2), {} concave (3pi/2); theta_b {:.4f} rad", r.n_flat_edges,
+            r.n_convex_edges, r.n_concave_edges, r.theta_bound);
+  if (r.n_invalid_patches) cli::warn("polycube: {} patches cannot be axis-aligned polygons (turning number): flattening will not meet every constraint", r.n_invalid_patches);
+  if (r.n_unresolved) cli::warn("polycube: {} tets or faces are forced to degenerate and no split fixes them (edit the labels)", r.n_unresolved);
+  const std::string injectivity = r.injectivity_guaranteed ? "guaranteed when flattening converges"
+      : fmt::format("not guaranteed (genus {} boundary: reconstruction absorbs the errors, Sec. 6)", r.genus);
+  if (!r.injectivity_guaranteed) cli::warn("polycube: local injectivity {}", injectivity);
+  field.provenance.push_back(cli::invocation(argc, argv));
+  field.provenance.push_back(fmt::format("polycube: genus {}, local injectivity {}", r.genus, injectivity));
+  if (!write_labels.empty()) apps::write_label_file(write_labels, field.face_labels);
+  format::write_angle_field(io.out, field);
+  cli::Stats st;
+  using V = cli::Stats::Value;
+  st.set("stage", "angles-edit polycube");
+  st.set("labels.source", r.label_source);
+  st.set("labels.boundary_faces", r.n_boundary_faces);
+  st.set("labels.relabelled", r.n_relabelled);
+  st.set("labels.patches", r.n_patches);
+  st.set("labels.invalid_patches", r.n_invalid_patches);
+  st.set("splits.flat_tet", r.n_split_flat_tet);
+  st.set("splits.line_face", r.n_split_line_face);
+  st.set("splits.corner_edge", r.n_split_corner_edge);
+  st.set("splits.edge_sum", r.n_split_edge_sum);
+  st.set("splits.unresolved", r.n_unresolved);
+  st.set("vertices_added", r.n_vertices_added);
+  st.set("tets_added", r.n_tets_added);
+  st.set("tets", V{static_cast<long long>(field.tets.rows())});
+  st.set("edges.flat", r.n_flat_edges);
+  st.set("edges.convex", r.n_convex_edges);
+  st.set("edges.concave", r.n_concave_edges);
+  st.set("theta_b", V{r.theta_bound});
+  st.set("genus", r.genus);
+  st.set("local_injectivity", injectivity);
+  st.set("seconds", V{clock.seconds()});
+  st.write(stats_path);
+  return cli::ok;
+}
 } // namespace
 
 int main(int argc, char** argv) {
@@ -96,6 +147,20 @@ int main(int argc, char** argv) {
   prescribe->callback([&] {
     if (edges_path.empty() && corners_path.empty()) throw CLI::ValidationError("prescribe: give --edges FILE and/or --corners FILE");
   });
+  std::string labels_path, write_labels_path;
+  dihedra::apps::PolycubeOptions pc;
+  auto* polycube = app.add_subcommand("polycube", "polycube map set-up (Sec. 5.1): axis labels, edge splits, flat/convex/concave boundary edge sums, theta_b");
+  add_io(polycube, io);
+  polycube->add_option("--labels", labels_path, "label side file (formats/POLYCUBE_LABELS.md) [the field's PLAB, else automatic]");
+  polycube->add_option("--write-labels", write_labels_path, "write the labels used (after cleanup and splits) to this file");
+  polycube->add_option("--theta-b", pc.theta_bound, "angle bound theta_b (radians), lowered when an edge sum needs it [0.1, "
+                                                    "and at most half the smallest source angle]")
+      ->check(cli::Finite & CLI::Range(0.0, 0.785))
+      ->each([&](const std::string&) { pc.bound_below_source = false; });
+  polycube->add_option("--min-patch", pc.min_patch_fraction, "automatic labels: merge patches below this fraction of the boundary")
+      ->check(cli::Finite & CLI::Range(0.0, 0.5))->capture_default_str();
+  polycube->add_flag("--cleanup", pc.cleanup_given_labels, "clean up given labels too (automatic labels always are)");
+  polycube->add_option("--stats", stats_path, "write a JSON summary (labels, splits, genus, seconds)");
   auto* info = app.add_subcommand("info", "print the sections, counts, topology and constraint residuals of a field");
   info->add_option("input", io.in, "angle field (.daf); '-' reads stdin")->capture_default_str();
   info->add_option("--stats", stats_path, "also write the summary as JSON to this file");
@@ -109,6 +174,7 @@ int main(int argc, char** argv) {
                   r.n_boundary_edges, r.n_boundary_corners, r.n_fixed_vertices, r.theta_bound);
       });
     if (*interpolate) return ::interpolate(interp, io.out, argc, argv);
+    if (*polycube) return ::polycube(io, labels_path, write_labels_path, stats_path, pc, argc, argv);
     if (*prescribe) {
       const auto u = unit == "deg" ? format::AngleUnit::degrees : format::AngleUnit::radians;
       const auto edges = edges_path.empty() ? std::vector<format::EdgeSum>{} : format::read_edge_prescriptions(edges_path, u);

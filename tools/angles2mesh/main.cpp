@@ -4,6 +4,7 @@
 
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/apps/interpolate.hpp>
+#include <dihedra/apps/polycube.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/file_io.hpp>
 #include <dihedra/format/angle_field.hpp>
@@ -61,7 +62,7 @@ std::string measure(const dihedra::TetMesh& mesh, const std::string& compare, co
   double rel = -1;
   if (!compare.empty()) {
     const dihedra::TetMesh ref = dihedra::format::read_tet_mesh(compare);
-    if (ref.T != mesh.T) throw dihedra::InvalidInput(compare + ": --compare needs a mesh with the same tets as the field");
+    if (ref.T.rows() != mesh.T.rows() || ref.T != mesh.T) throw dihedra::InvalidInput(compare + ": --compare needs a mesh with the same tets as the field");
     f = dihedra::apps::frame_quality(ref.V, mesh.V, mesh.T);
     const double diagonal = (ref.V.colwise().maxCoeff() - ref.V.colwise().minCoeff()).norm();
     rel = dihedra::apps::aligned_rms(mesh.V, ref.V, mesh.T) / diagonal;
@@ -138,6 +139,14 @@ int main(int argc, char** argv) {
     cli::Stats st;
     report(result.report, st);
     const dihedra::TetMesh mesh{result.V, field.tets, {}, {}};
+    if (!field.face_labels.empty()) {  // a polycube (Sec. 5.1): how axis-aligned the boundary came out
+      const auto d = dihedra::apps::normal_deviation(result.V, field.tets, field.face_labels);
+      cli::note("polycube: boundary normals deviate from their axes by {:.3e} deg at most, {:.3e} deg on average ({} triangles)",
+                d.max_deg, d.mean_deg, d.n_faces);
+      st.set("polycube.normal_deviation_deg.max", cli::Stats::Value{d.max_deg});
+      st.set("polycube.normal_deviation_deg.mean", cli::Stats::Value{d.mean_deg});
+      st.set("polycube.labelled_faces", d.n_faces);
+    }
     const std::string row = measure(mesh, compare, label.empty() ? in : label, result.report.seconds.total, st);
     st.write(stats_path);
     dihedra::format::write_tet_mesh(out, mesh);

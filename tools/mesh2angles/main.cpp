@@ -4,18 +4,43 @@
 #include "common/field_report.hpp"
 
 #include <dihedra/angles/tetrahedralize.hpp>  // options only; the code is linked when DIHEDRA_WITH_TETGEN
+#include <dihedra/apps/polycube.hpp>            // polycube label side files (--labels)
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/file_io.hpp>
 #include <dihedra/format/mesh_io.hpp>
 
 namespace {
-struct Input { std::string path = "-", format = "mesh", tet_mesh_out; };
+struct Input { std::string path = "-", format = "mesh", tet_mesh_out, labels; };
 
-dihedra::TetMesh load(const Input& in, [[maybe_unused]] const dihedra::angles::TetrahedralizeOptions& tetgen) {
+// Polycube labels (--labels) as PLAB. For a surface, bare lines label its triangles in order and
+// explicit lines name them by vertex id; TetGen -Y keeps both (the input vertices come first,
+// face_refs maps each boundary face to its input triangle). For a tet mesh, the boundary faces.
+std::vector<dihedra::format::FaceLabel> polycube_labels(const Input& in, const dihedra::TetMesh& mesh,
+                                                        const dihedra::TriangleMesh* surface) {
+  namespace apps = dihedra::apps;
+  const apps::LabelFile file = apps::read_label_file(in.labels);
+  if (!surface || !file.triangles.empty()) return apps::labels_for_boundary(file, mesh.T, in.labels);
+  if (static_cast<Eigen::Index>(file.labels.size()) != surface->F.rows())
+    throw dihedra::InvalidInput(fmt::format("{}: {} labels for the {} triangles of {}", in.labels, file.labels.size(),
+                                            surface->F.rows(), in.path));
+  std::vector<dihedra::format::FaceLabel> out;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const int ref = mesh.face_refs.at(static_cast<std::size_t>(f));
+    if (ref < 0)
+      throw dihedra::InvalidInput(in.labels + ": TetGen split an input triangle, so labels cannot follow (drop --no-preserve-surface)");
+    out.push_back({mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2), file.labels[static_cast<std::size_t>(ref)]});
+  }
+  return out;
+}
+
+dihedra::TetMesh load(const Input& in, [[maybe_unused]] const dihedra::angles::TetrahedralizeOptions& tetgen,
+                      std::vector<dihedra::format::FaceLabel>& labels) {
   namespace fmt_ = dihedra::format;
   if (fmt_::is_surface_path(in.path)) {
 #ifdef DIHEDRA_WITH_TETGEN
-    dihedra::TetMesh mesh = dihedra::angles::tetrahedralize(fmt_::read_surface(in.path), tetgen);
+    const dihedra::TriangleMesh surface = fmt_::read_surface(in.path);
+    dihedra::TetMesh mesh = dihedra::angles::tetrahedralize(surface, tetgen);
+    if (!in.labels.empty()) labels = polycube_labels(in, mesh, &surface);
     dihedra::cli::note("tetrahedralized {} with TetGen -{}: {} tets", in.path, dihedra::angles::tetgen_switches(tetgen), mesh.T.rows());
     if (!in.tet_mesh_out.empty()) fmt_::write_tet_mesh(in.tet_mesh_out, mesh);
     return mesh;
@@ -23,7 +48,12 @@ dihedra::TetMesh load(const Input& in, [[maybe_unused]] const dihedra::angles::T
     throw dihedra::InvalidInput(in.path + ": surface input needs TetGen; this build has DIHEDRA_WITH_TETGEN=OFF");
 #endif
   }
-  if (in.path != "-") return fmt_::read_tet_mesh(in.path);
+  if (in.path != "-") {
+    dihedra::TetMesh mesh = fmt_::read_tet_mesh(in.path);
+    if (!in.labels.empty()) labels = polycube_labels(in, mesh, nullptr);
+    return mesh;
+  }
+  if (!in.labels.empty()) throw dihedra::InvalidInput("--labels needs a mesh or surface file, not stdin");
   dihedra::InputFile file(in.path);
   return fmt_::read_tet_mesh(file.stream(), fmt_::tet_format_of("stdin." + in.format), file.display_name());
 }
@@ -52,13 +82,16 @@ int main(int argc, char** argv) {
   app.add_option("--tetgen-switches", tetgen.extra_switches, "extra TetGen switches, appended verbatim (expert)");
   tetgen.time_limit_seconds = 600;
   app.add_option("--tetgen-time-limit", tetgen.time_limit_seconds, "stop TetGen after this many seconds (0 = no limit)")->capture_default_str();
+  app.add_option("--labels", in.labels, "polycube axis labels, one per input triangle (formats/POLYCUBE_LABELS.md), stored as PLAB");
   app.add_option("--tet-mesh", in.tet_mesh_out, "also write the tetrahedralized mesh to this file (any mesh format)");
   return cli::run(app, argc, argv, [&] {
     const cli::Stopwatch clock;
-    dihedra::TetMesh mesh = load(in, tetgen);
+    std::vector<dihedra::format::FaceLabel> labels;
+    dihedra::TetMesh mesh = load(in, tetgen, labels);
     if (orient == "auto" && dihedra::orient_majority_positive(mesh.V, mesh.T))
       cli::note("most tets of {} have negative volume: every tet reoriented (last two vertices swapped; --orient keep to not)", in.path);
     dihedra::format::AngleField field = dihedra::angles::angle_field_of(mesh);
+    field.face_labels = std::move(labels);  // polycube labels (--labels): PLAB
     const auto summary = dihedra::angles::summarize(field);
     cli::print_summary(summary);
     field.provenance.push_back(cli::invocation(argc, argv));

@@ -1,0 +1,244 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Polycube maps (Sec. 5.1, Figure 3, Table 2): every closed surface of ../shared/data/surface
+// (genus 0 first, then the others, the torus among them: the Section 6 inset) and a TetGen
+// sphere at several sizes, through mesh2angles (TetGen) | angles-edit polycube | angles-flatten |
+// angles2mesh in process. One table row per surface: tets (after the splits), patches, seconds
+// per stage, inverted tets, max / mean deviation of the boundary normals from their axes,
+// max |flattened - reconstructed| angle. Each run is a child process stopped after --timeout
+// seconds. The sphere rows end with the log-log slope of total time against tets.
+// Usage: polycube [--timeout S] [--no-dataset] [--no-spheres] [--sphere TETS ...]
+#include "test_support.hpp"
+
+#include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/summary.hpp>
+#include <dihedra/angles/tetrahedralize.hpp>
+#include <dihedra/apps/polycube.hpp>
+#include <dihedra/flatten/flatten.hpp>
+#include <dihedra/format/mesh_io.hpp>
+#include <dihedra/reconstruct/reconstruct.hpp>
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// Unit icosphere with `levels` subdivisions (20 * 4^levels triangles), as bench/flatten_scaling.
+dihedra::TriangleMesh icosphere(int levels) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  std::vector<Eigen::Vector3d> V{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Eigen::Vector3i> F{{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  for (auto& v : V) v.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    const auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      V.push_back((V[a] + V[b]).normalized());
+      return mid[key] = static_cast<int>(V.size()) - 1;
+    };
+    std::vector<Eigen::Vector3i> next;
+    for (const auto& f : F) {
+      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
+      next.insert(next.end(), {{f[0], a, c}, {f[1], b, a}, {f[2], c, b}, {a, b, c}});
+    }
+    F = next;
+  }
+  dihedra::TriangleMesh m;
+  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+  m.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (std::size_t i = 0; i < V.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
+  for (std::size_t i = 0; i < F.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = F[i].transpose();
+  return m;
+}
+
+struct Row {
+  char name[64] = {};
+  int genus = 0, tets = 0, patches = 0, invalid_patches = 0, converged = 0, inverted = 0, iterations = 0;
+  double cpu = 0;  ///< user + system CPU seconds of the whole run (less sensitive to the machine's load)
+  double t_tetgen = 0, t_edit = 0, t_flatten = 0, t_reconstruct = 0, t_total = 0;
+  double dev_max = 0, dev_mean = 0, flat_vs_recon = 0, violation = 0;
+  char error[160] = {};
+};
+
+struct OutOfTime {
+  double violation;
+};
+
+/// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
+/// stops (OutOfTime, reported in the row) after `flatten_budget` seconds.
+Row run(const std::string& path, long target_tets, double flatten_budget) {
+  Row r;
+  const auto t0 = Clock::now();
+  dihedra::TetMesh mesh;
+  if (target_tets > 0) {
+    dihedra::angles::TetrahedralizeOptions o;
+    o.max_volume = 4.18879 / target_tets * 2.0;  // ball volume / count; quality refinement adds about as many
+    const int levels = std::clamp(static_cast<int>(std::lround(std::log(std::pow(target_tets, 2.0 / 3) / 8) / std::log(4.0))), 1, 6);
+    mesh = dihedra::angles::tetrahedralize(icosphere(levels), o);
+  } else {
+    mesh = dihedra::angles::tetrahedralize(dihedra::format::read_surface(path));
+  }
+  dihedra::format::AngleField field = dihedra::angles::angle_field_of(mesh);
+  r.t_tetgen = since(t0);
+  auto t = Clock::now();
+  const auto prep = dihedra::apps::prepare_polycube(field);
+  r.t_edit = since(t);
+  r.genus = prep.genus;
+  r.patches = prep.n_patches;
+  r.invalid_patches = prep.n_invalid_patches;
+  r.tets = static_cast<int>(field.tets.rows());
+  t = Clock::now();
+  dihedra::flatten::Options fo;
+  fo.immersion = dihedra::reconstruct::positions_for_flattening;
+  fo.on_progress = [flatten_budget](const dihedra::flatten::Progress& p) {
+    if (p.seconds > flatten_budget) throw OutOfTime{p.max_violation};
+  };
+  dihedra::flatten::Report fl;
+  try {
+    fl = dihedra::flatten::flatten(field, fo);
+  } catch (const OutOfTime& stop) {
+    r.t_flatten = since(t);
+    std::snprintf(r.error, sizeof r.error, "flatten stopped after %.0f s, max violation %.1e", r.t_flatten, stop.violation);
+    return r;
+  }
+  r.t_flatten = since(t);
+  r.converged = fl.converged;
+  r.iterations = fl.iterations;
+  r.violation = std::max(fl.violations.max_equality(), fl.violations.max_inequality());
+  t = Clock::now();
+  const auto rec = dihedra::reconstruct::reconstruct(field);
+  r.t_reconstruct = since(t);
+  r.t_total = since(t0);
+  r.inverted = dihedra::angles::tet_quality(rec.V, field.tets).n_inverted;
+  const auto d = dihedra::apps::normal_deviation(rec.V, field.tets, field.face_labels);
+  r.dev_max = d.max_deg;
+  r.dev_mean = d.mean_deg;
+  r.flat_vs_recon = rec.report.max_angle_error_deg;
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  r.cpu = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  return r;
+}
+
+bool run_isolated(const std::string& path, long target, int timeout, Row& row) {
+  int fd[2];
+  if (pipe(fd) != 0) return false;
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    alarm(static_cast<unsigned>(timeout));
+    Row r;
+    try {
+      r = run(path, target, timeout - 15.0);
+    } catch (const std::exception& e) {
+      std::snprintf(r.error, sizeof r.error, "%s", e.what());
+    }
+    const ssize_t w = write(fd[1], &r, sizeof r);
+    _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
+  }
+  close(fd[1]);
+  const ssize_t got = read(fd[0], &row, sizeof row);
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM) std::snprintf(row.error, sizeof row.error, "timeout after %d s", timeout);
+  return got == static_cast<ssize_t>(sizeof row) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+void header() {
+  fmt::print("{:<28} {:>5} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>7} {:>7} {:>5} {:>5} {:>8} {:>10} {:>10} {:>10} {:>9}\n",
+             "surface", "genus", "tets", "patches", "tetgen", "edit", "flatten", "recon", "total", "cpu", "iters", "conv",
+             "inverted", "dev max", "dev mean", "flat-rec", "violation");
+  fmt::print("{:<28} {:>5} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>7} {:>7} {:>5} {:>5} {:>8} {:>10} {:>10} {:>10} {:>9}\n", "",
+             "", "", "(bad)", "s", "s", "s", "s", "s", "s", "", "", "", "deg", "deg", "deg", "");
+}
+
+void print(const std::string& name, const Row& r) {
+  if (r.error[0]) {
+    if (r.tets > 0)  // set up, then stopped
+      fmt::print("{:<28} {:>5} {:>7} {:>3}({:>2}) {:>7.2f} {:>7.2f}  {}\n", name, r.genus, r.tets, r.patches, r.invalid_patches,
+                 r.t_tetgen, r.t_edit, r.error);
+    else
+      fmt::print("{:<28} {}\n", name, r.error);
+    return;
+  }
+  fmt::print("{:<28} {:>5} {:>7} {:>3}({:>2}) {:>7.2f} {:>7.2f} {:>8.2f} {:>7.2f} {:>7.2f} {:>7.2f} {:>5} {:>5} {:>8} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1e}{}\n",
+             name, r.genus, r.tets, r.patches, r.invalid_patches, r.t_tetgen, r.t_edit, r.t_flatten, r.t_reconstruct,
+             r.t_total, r.cpu, r.iterations, r.converged ? "yes" : "no", r.inverted, r.dev_max, r.dev_mean, r.flat_vs_recon, r.violation,
+             r.genus > 0 ? "  local injectivity not guaranteed" : "");
+  std::fflush(stdout);
+}
+} // namespace
+
+int main(int argc, char** argv) {
+  int timeout = 120;
+  bool dataset = true, spheres = true;
+  std::vector<long> sizes;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--timeout") && i + 1 < argc) timeout = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
+    else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
+    else if (!std::strcmp(argv[i], "--sphere")) dataset = false;
+    else sizes.push_back(std::atol(argv[i]));
+  }
+  if (sizes.empty()) sizes = {2500, 5000, 10000, 20000, 37000, 80000};
+  header();
+  if (dataset) {
+    const auto shared = dihedra::test::shared_data();
+    if (!shared) {
+      fmt::print("(../shared/data not found: DIHEDRA_SHARED_DATA unset; dataset rows skipped)\n");
+    } else {
+      std::vector<std::string> surfaces;
+      for (const auto& e : std::filesystem::directory_iterator(*shared + "/surface")) {
+        const auto ext = e.path().extension().string();
+        if (ext == ".off" || ext == ".obj" || ext == ".stl") surfaces.push_back(e.path().string());
+      }
+      std::sort(surfaces.begin(), surfaces.end());
+      for (const auto& s : surfaces) {
+        Row r;
+        if (!run_isolated(s, 0, timeout, r) && !r.error[0]) std::snprintf(r.error, sizeof r.error, "failed");
+        print(std::filesystem::path(s).stem().string(), r);
+      }
+    }
+  }
+  if (spheres) {
+    std::vector<double> lx, ly, lc;
+    for (const long n : sizes) {
+      Row r;
+      if (!run_isolated("", n, timeout, r) && !r.error[0]) std::snprintf(r.error, sizeof r.error, "failed");
+      print(fmt::format("sphere ~{}", n), r);
+      if (!r.error[0]) {
+        lx.push_back(std::log(static_cast<double>(r.tets)));
+        ly.push_back(std::log(r.t_total));
+        lc.push_back(std::log(r.cpu));
+      }
+    }
+    const auto slope = [&lx](const std::vector<double>& ly) {
+      double mx = 0, my = 0;
+      for (std::size_t i = 0; i < lx.size(); ++i) { mx += lx[i] / lx.size(); my += ly[i] / ly.size(); }
+      double sxy = 0, sxx = 0;
+      for (std::size_t i = 0; i < lx.size(); ++i) { sxy += (lx[i] - mx) * (ly[i] - my); sxx += (lx[i] - mx) * (lx[i] - mx); }
+      return sxy / sxx;
+    };
+    if (lx.size() >= 2)
+      fmt::print("sphere: log-log slope against tets: wall-clock total {:.2f}, CPU {:.2f} ({} sizes)\n", slope(ly), slope(lc), lx.size());
+  }
+  return 0;
+}

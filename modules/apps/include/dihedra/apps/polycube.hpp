@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Volume parameterization onto a polycube (Sec. 5.1, Figure 3): the angle field that
+// angles-flatten and angles2mesh turn into a tet mesh whose boundary is axis-aligned.
+#pragma once
+#include <dihedra/core/tet_mesh.hpp>       // Positions (#V x 3), TetIndices (#T x 4)
+#include <dihedra/format/angle_field.hpp>  // AngleField, FaceLabel (PLAB: 0..5 = +X,-X,+Y,-Y,+Z,-Z)
+
+#include <string>
+#include <vector>
+
+namespace dihedra::apps {
+
+/// "+X" "-X" "+Y" "-Y" "+Z" "-Z" for labels 0..5.
+[[nodiscard]] const char* axis_label_name(int label);
+/// Unit vector of label 0..5.
+[[nodiscard]] Eigen::Vector3d axis_of_label(int label);
+
+/// A polycube label side file (formats/POLYCUBE_LABELS.md). Either every line is a bare label
+/// (line i labels triangle i) or every line is "a b c LABEL" (the triangle by its vertex ids).
+struct LabelFile {
+  std::vector<int> labels;                   ///< bare form, in triangle order
+  std::vector<format::FaceLabel> triangles;  ///< explicit form
+};
+/// @throw dihedra::FormatError "NAME: line N: problem" (unknown label, wrong field count,
+///        negative id, repeated vertex, mixed forms, empty file).
+[[nodiscard]] LabelFile parse_label_file(const std::string& text, const std::string& name);
+/// Read a path ("-" = stdin). @throw dihedra::IoError when it cannot be opened.
+[[nodiscard]] LabelFile read_label_file(const std::string& path);
+/// Write the explicit form "a b c LABEL" (+X ...), one line per entry, through a temporary file.
+void write_label_file(const std::string& path, const std::vector<format::FaceLabel>& labels);
+
+/// The labels of a file as PLAB entries of the boundary faces of `T` (outward). Bare form: line i
+/// labels the i-th boundary face in the order of core boundary_faces(T) (the order
+/// --write-labels uses). Explicit form: matched by vertex ids (any order within a triangle).
+/// @throw dihedra::InvalidInput when the count differs from the boundary faces, a triangle is
+///        not a boundary face, or a face is labelled twice; `name` starts the message.
+[[nodiscard]] std::vector<format::FaceLabel> labels_for_boundary(const LabelFile& file, const TetIndices& T,
+                                                                const std::string& name);
+
+/// Tunables; each default cites its source or the experiment that set it.
+struct PolycubeOptions {
+  /// theta_b written to the field (BNDS). Table 2 uses 0.1-0.3; 0.1, the low end, leaves the
+  /// most room to the strongly deformed tets near polycube corners. Lowered to 90% of the
+  /// smallest mean angle a prescribed edge sum needs (sum / |T_e|) when that is smaller.
+  double theta_bound = 0.1;
+  /// Also lower theta_b to half the smallest angle of the source (as angles-edit interpolate
+  /// --theta-b auto): TetGen meshes have angles below 0.1 rad (5.07 deg for the 37k-tet
+  /// sphere), and a bound above them costs flattening most of its time (62 s instead of 21 s
+  /// there, the bound's violation stalling at 2e-7 for 80 iterations). angles-edit --theta-b turns it off.
+  bool bound_below_source = true;
+  /// Automatic labels: patches with fewer triangles than this fraction of the boundary (and
+  /// at least min_patch_triangles, at most a 24th of the boundary) are merged into a neighbour.
+  double min_patch_fraction = 0.002;
+  int min_patch_triangles = 6;
+  /// Clean up labels that come from the field or a file too (automatic labels always are).
+  bool cleanup_given_labels = false;
+  int max_cleanup_rounds = 200;
+  int max_split_rounds = 30;  ///< rounds of the combinatorial corrections
+};
+
+struct PolycubeReport {
+  std::string label_source;  ///< "field" (PLAB), "file" or "automatic"
+  int n_boundary_faces = 0, n_patches = 0, n_relabelled = 0;
+  /// Patches whose boundary cannot be an axis-aligned polygon (turning number, parallel
+  /// consecutive neighbours): flattening cannot meet their constraints. 0 for a valid labelling.
+  int n_invalid_patches = 0;
+  int n_flat_edges = 0, n_convex_edges = 0, n_concave_edges = 0;
+  /// Combinatorial corrections (Sec. 5.1): edges split because a tet had all four vertices on
+  /// one patch (e.g. two boundary faces in one patch), because a triangle had its three vertices
+  /// on one patch-boundary line (e.g. an interior face touching two singular edges), because an
+  /// edge with both ends at the same polycube corner, or because an edge sum needed more than
+  /// |T_e| (pi - 2 theta_b).
+  int n_split_flat_tet = 0, n_split_line_face = 0, n_split_corner_edge = 0, n_split_edge_sum = 0;
+  int n_unresolved = 0;       ///< degenerate configurations no split could fix (boundary faces)
+  int n_vertices_added = 0, n_tets_added = 0;
+  int genus = 0;              ///< of the boundary surface
+  bool injectivity_guaranteed = true;  ///< false for genus > 0 (Sec. 6: reconstruction absorbs errors)
+  double theta_bound = 0;
+};
+
+/// Prepare `field` (which must carry source positions, VPOS) for a polycube map:
+/// - labels: `labels` when not empty, else the field's PLAB, else each boundary triangle's
+///   nearest axis followed by a cleanup (teeth of a patch boundary, patches touching an
+///   opposite label, small patches, patches pinched at a vertex, triangles whose vertices all
+///   lie on another patch);
+/// - combinatorial corrections of Sec. 5.1: midpoint splits of the edges listed in
+///   PolycubeReport, positions and angles recomputed from the split positions;
+/// - geometric constraints (ESUM): every boundary edge inside a patch sums to pi, between two
+///   patches to pi/2 (convex) or 3 pi/2 (concave) as the source geometry turns along that pair
+///   of patches; interior edges keep the structural 2 pi. PLAB = the labels (the axis rows of
+///   reconstruction), BNDS = theta_b. CANG, FIXV and simt are dropped (they would contradict).
+/// @throw dihedra::InvalidInput without VPOS, with a boundary that is not a closed manifold
+///        surface, or with given labels that put opposite axes side by side.
+PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& labels = {},
+                                const PolycubeOptions& options = {});
+
+/// Deviation of labelled boundary triangles' outward normals (as the tets of T orient them)
+/// from their axes, in degrees; mean over triangles (not area weighted).
+struct NormalDeviation {
+  double max_deg = 0, mean_deg = 0;
+  int n_faces = 0;
+};
+/// @throw dihedra::InvalidInput when a labelled triangle is not a boundary face of T.
+[[nodiscard]] NormalDeviation normal_deviation(const Positions& V, const TetIndices& T,
+                                               const std::vector<format::FaceLabel>& labels);
+
+} // namespace dihedra::apps

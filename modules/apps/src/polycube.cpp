@@ -1,0 +1,734 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Polycube set-up (Sec. 5.1): labels, their cleanup, the combinatorial corrections (edge splits)
+// and the geometric constraints (boundary edge sums).
+#include <dihedra/apps/polycube.hpp>
+#include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/topology.hpp>
+#include <dihedra/core/errors.hpp>
+#include <dihedra/core/local_edges.hpp>
+
+#include <Eigen/Geometry>
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <unordered_map>
+
+namespace dihedra::apps {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+using Key3 = std::array<int, 3>;
+using Key2 = std::pair<int, int>;
+
+Key3 key3(int a, int b, int c) {
+  Key3 k{a, b, c};
+  std::sort(k.begin(), k.end());
+  return k;
+}
+Key2 key2(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
+int axis_of(int label) { return label / 2; }
+bool opposite(int a, int b) { return a != b && axis_of(a) == axis_of(b); }
+
+// The boundary surface of T: outward triangles, their neighbours across edges, vertex fans.
+struct Surface {
+  TriIndices F;
+  std::vector<std::array<int, 3>> adj;  ///< face across edge k = (F(f,k), F(f,k+1))
+  std::vector<std::vector<int>> vfaces;  ///< faces at each vertex
+};
+
+Surface build_surface(const TetIndices& T, int n_vertices) {
+  Surface s;
+  s.F = boundary_faces(T);
+  const int nf = static_cast<int>(s.F.rows());
+  s.adj.assign(nf, {-1, -1, -1});
+  s.vfaces.assign(n_vertices, {});
+  std::unordered_map<long long, std::pair<int, int>> first;  // directed edge a->b -> (face, k)
+  first.reserve(static_cast<std::size_t>(3 * nf));
+  const auto code = [n_vertices](int a, int b) { return static_cast<long long>(a) * n_vertices + b; };
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = s.F(f, k), b = s.F(f, (k + 1) % 3);
+      s.vfaces[a].push_back(f);
+      if (!first.emplace(code(a, b), std::pair{f, k}).second)
+        throw InvalidInput(fmt::format("polycube: the boundary is not a manifold surface: edge {}-{} is in more than two "
+                                       "boundary triangles or they are not consistently oriented", a, b));
+    }
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = s.F(f, k), b = s.F(f, (k + 1) % 3);
+      const auto it = first.find(code(b, a));
+      if (it == first.end())
+        throw InvalidInput(fmt::format("polycube: the boundary is not a closed manifold surface: boundary edge {}-{} "
+                                       "has one boundary triangle", a, b));
+      s.adj[f][k] = it->second.first;
+    }
+  return s;
+}
+
+int corner_of(const TriIndices& F, int f, int v) {
+  for (int k = 0; k < 3; ++k)
+    if (F(f, k) == v) return k;
+  return -1;
+}
+
+// Connected components of equally labelled faces (through edges).
+struct Patches {
+  std::vector<int> of_face, label, size;
+  int count() const { return static_cast<int>(label.size()); }
+};
+
+Patches find_patches(const Surface& s, const std::vector<int>& lab) {
+  Patches p;
+  const int nf = static_cast<int>(lab.size());
+  p.of_face.assign(nf, -1);
+  std::vector<int> stack;
+  for (int f0 = 0; f0 < nf; ++f0) {
+    if (p.of_face[f0] >= 0) continue;
+    const int id = p.count();
+    p.label.push_back(lab[f0]);
+    p.size.push_back(0);
+    p.of_face[f0] = id;
+    stack.assign(1, f0);
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      ++p.size[id];
+      for (const int g : s.adj[f])
+        if (p.of_face[g] < 0 && lab[g] == lab[f0]) {
+          p.of_face[g] = id;
+          stack.push_back(g);
+        }
+    }
+  }
+  return p;
+}
+
+// Sorted patch ids of the faces at each vertex.
+std::vector<std::vector<int>> vertex_patches(const Surface& s, const Patches& p) {
+  std::vector<std::vector<int>> vp(s.vfaces.size());
+  for (std::size_t v = 0; v < s.vfaces.size(); ++v) {
+    for (const int f : s.vfaces[v]) vp[v].push_back(p.of_face[f]);
+    std::sort(vp[v].begin(), vp[v].end());
+    vp[v].erase(std::unique(vp[v].begin(), vp[v].end()), vp[v].end());
+  }
+  return vp;
+}
+
+std::vector<int> intersect(const std::vector<int>& a, const std::vector<int>& b) {
+  std::vector<int> out;
+  std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out));
+  return out;
+}
+
+// Does `patches` hold two patches on different axes (its vertices lie on their common line)?
+bool spans_two_axes(const std::vector<int>& patches, const Patches& p) {
+  for (std::size_t i = 0; i < patches.size(); ++i)
+    for (std::size_t j = i + 1; j < patches.size(); ++j)
+      if (axis_of(p.label[patches[i]]) != axis_of(p.label[patches[j]])) return true;
+  return false;
+}
+bool spans_three_axes(const std::vector<int>& patches, const Patches& p) {
+  std::array<int, 3> seen{};
+  for (const int q : patches) seen[axis_of(p.label[q])] = 1;
+  return seen[0] + seen[1] + seen[2] == 3;
+}
+
+std::vector<Eigen::Vector3d> face_normals(const Surface& s, const Positions& V) {  // 2 x area, outward
+  std::vector<Eigen::Vector3d> n(static_cast<std::size_t>(s.F.rows()));
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const Eigen::Vector3d p0 = V.row(s.F(f, 0)).transpose();
+    n[f] = (V.row(s.F(f, 1)).transpose() - p0).cross(V.row(s.F(f, 2)).transpose() - p0);
+  }
+  return n;
+}
+
+int nearest_axis(const Eigen::Vector3d& n) {
+  int best = 0;
+  double score = -std::numeric_limits<double>::infinity();
+  for (int l = 0; l < 6; ++l)
+    if (const double d = n.dot(axis_of_label(l)); d > score) {
+      score = d;
+      best = l;
+    }
+  return best;
+}
+
+// Among `candidates`, the label that fits the normals of `faces` best (largest sum of n . axis).
+int best_label(const std::vector<int>& faces, const std::vector<int>& candidates, const std::vector<Eigen::Vector3d>& N) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const int f : faces) sum += N[f];
+  int best = candidates.front();
+  double score = -std::numeric_limits<double>::infinity();
+  for (const int l : candidates)
+    if (const double d = sum.dot(axis_of_label(l)); d > score) {
+      score = d;
+      best = l;
+    }
+  return best;
+}
+
+// The faces around v in order (next face across edge (v, next vertex)).
+std::vector<int> fan(const Surface& s, int v) {
+  std::vector<int> ring;
+  if (s.vfaces[v].empty()) return ring;
+  const int f0 = s.vfaces[v].front();
+  int f = f0;
+  do {
+    ring.push_back(f);
+    f = s.adj[f][corner_of(s.F, f, v)];
+  } while (f != f0 && ring.size() <= s.vfaces[v].size());
+  return ring;
+}
+
+// Convexity score of every pair of adjacent patches: > 0 convex (the surface turns outward
+// from one to the other), < 0 concave, summed over their common edges: from face f, the
+// centroid of the face g across lies below f's axis plane, and f's below g's (each edge is
+// seen from both sides).
+std::map<Key2, double> pair_turns(const Surface& s, const Positions& V, const std::vector<int>& lab, const Patches& P) {
+  std::map<Key2, double> turn;
+  std::vector<Eigen::Vector3d> c(static_cast<std::size_t>(s.F.rows()));
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
+    c[f] = (V.row(s.F(f, 0)) + V.row(s.F(f, 1)) + V.row(s.F(f, 2))).transpose() / 3;
+  for (int f = 0; f < static_cast<int>(lab.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int g = s.adj[f][k];
+      if (P.of_face[g] != P.of_face[f]) turn[key2(P.of_face[f], P.of_face[g])] -= (c[g] - c[f]).dot(axis_of_label(lab[f]));
+    }
+  return turn;
+}
+
+// Patches whose boundary loops cannot be axis-aligned polygons: walking a loop (patch on the
+// left), each change of neighbour patch is a corner turning left or right by 90 degrees
+// (from the labels and the convexity of the two edges); a loop must turn by +-360 degrees in
+// all (Sigma over the loops of (left - right) = 4 (2 - loops) for a planar patch), and two
+// consecutive neighbours must not be parallel. Returns a flag per patch.
+std::vector<char> bad_turning(const Surface& s, const std::vector<int>& lab, const Patches& P,
+                              const std::map<Key2, double>& turn) {
+  const int nf = static_cast<int>(lab.size());
+  std::vector<char> bad(P.count(), 0);
+  // Boundary half-edges of each patch: (face, k) with the face across in another patch.
+  std::vector<std::vector<std::pair<int, int>>> half(P.count());
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (P.of_face[s.adj[f][k]] != P.of_face[f]) half[P.of_face[f]].push_back({f, k});
+  std::vector<int> loops(P.count(), 0), sum(P.count(), 0);
+  for (int p = 0; p < P.count(); ++p) {
+    if (half[p].empty()) continue;
+    std::unordered_map<int, std::vector<int>> from;  // start vertex -> indices into half[p]
+    for (int i = 0; i < static_cast<int>(half[p].size()); ++i) from[s.F(half[p][i].first, half[p][i].second)].push_back(i);
+    std::vector<char> used(half[p].size(), 0);
+    const Eigen::Vector3d np = axis_of_label(P.label[p]);
+    const auto tangent = [&](int i) {
+      const auto [f, k] = half[p][i];
+      const int q = P.of_face[s.adj[f][k]];
+      const Eigen::Vector3d t = np.cross(axis_of_label(P.label[q]));
+      return turn.at(key2(p, q)) >= 0 ? t : Eigen::Vector3d(-t);
+    };
+    for (int i0 = 0; i0 < static_cast<int>(half[p].size()); ++i0) {
+      if (used[i0]) continue;
+      ++loops[p];
+      int i = i0;
+      while (!used[i]) {
+        used[i] = 1;
+        const auto [f, k] = half[p][i];
+        const int end = s.F(f, (k + 1) % 3);
+        int next = -1;
+        for (const int j : from[end])
+          if (!used[j] || j == i0) { next = j; break; }
+        if (next < 0) { bad[p] = 1; break; }
+        const int q1 = P.of_face[s.adj[f][k]], q2 = P.of_face[s.adj[half[p][next].first][half[p][next].second]];
+        if (q1 != q2) {
+          if (axis_of(P.label[q1]) == axis_of(P.label[q2])) bad[p] = 1;
+          else sum[p] += tangent(i).cross(tangent(next)).dot(np) > 0 ? 1 : -1;
+        }
+        i = next;
+      }
+    }
+    if (sum[p] != 4 * (2 - loops[p])) bad[p] = 1;
+  }
+  return bad;
+}
+
+/// Label cleanup; returns the number of face relabellings.
+int cleanup(const Surface& s, const Positions& V, std::vector<int>& lab, const PolycubeOptions& o) {
+  const int nf = static_cast<int>(lab.size());
+  const auto N = face_normals(s, V);
+  // Never more than a 24th of the boundary (a cube's face split in four): tiny meshes keep their patches.
+  const int min_size = std::min(std::max(o.min_patch_triangles, static_cast<int>(std::ceil(o.min_patch_fraction * nf))), nf / 24);
+  int total = 0;
+  std::vector<int> moves(nf, 0), merges(nf, 0);  // rule-1 and rule-2 relabellings of each face
+  for (int round = 0; round < o.max_cleanup_rounds; ++round) {
+    int changed = 0;
+    const Patches P = find_patches(s, lab);
+    const auto vp = vertex_patches(s, P);
+    // 1. A face whose three vertices all lie on another patch of another axis is degenerate
+    //    (teeth of a staircase boundary): it joins that patch.
+    //    One face at a time (its vertex neighbourhood waits for the next round), and a face at
+    //    most three times, so that two faces cannot swap labels forever.
+    std::vector<char> waiting(nf, 0);
+    for (int f = 0; f < nf; ++f) {
+      if (waiting[f] || moves[f] >= 3) continue;
+      auto common = intersect(intersect(vp[s.F(f, 0)], vp[s.F(f, 1)]), vp[s.F(f, 2)]);
+      std::vector<int> cand;
+      for (const int q : common)
+        if (axis_of(P.label[q]) != axis_of(lab[f])) cand.push_back(P.label[q]);
+      if (cand.empty()) continue;
+      lab[f] = best_label({f}, cand, N);
+      ++moves[f];
+      ++changed;
+      for (int k = 0; k < 3; ++k)
+        for (const int g : s.vfaces[s.F(f, k)]) waiting[g] = 1;
+    }
+    if (changed) {
+      total += changed;
+      continue;
+    }
+    // 2. Patches that are too small, touch an opposite label along an edge, or have fewer than
+    //    four neighbouring patches (an axis-aligned polygon has at least four sides).
+    std::vector<std::vector<int>> nb(P.count());
+    std::vector<char> touches_opposite(P.count(), 0);
+    std::vector<std::vector<int>> faces_of(P.count());
+    for (int f = 0; f < nf; ++f) {
+      faces_of[P.of_face[f]].push_back(f);
+      for (const int g : s.adj[f])
+        if (P.of_face[g] != P.of_face[f]) {
+          nb[P.of_face[f]].push_back(P.of_face[g]);
+          if (opposite(lab[f], lab[g])) touches_opposite[P.of_face[f]] = 1;
+        }
+    }
+    for (auto& n : nb) {
+      std::sort(n.begin(), n.end());
+      n.erase(std::unique(n.begin(), n.end()), n.end());
+    }
+    const auto turning = bad_turning(s, lab, P, pair_turns(s, V, lab, P));
+    std::vector<int> bad;
+    for (int q = 0; q < P.count(); ++q)
+      if (P.size[q] < min_size || touches_opposite[q] || nb[q].size() < 4 || turning[q]) bad.push_back(q);
+    std::sort(bad.begin(), bad.end(), [&](int a, int b) { return P.size[a] != P.size[b] ? P.size[a] < P.size[b] : a < b; });
+    std::vector<char> locked(P.count(), 0);
+    for (const int q : bad) {
+      if (locked[q] || nb[q].empty()) continue;
+      // A patch whose faces already moved often is left alone (merges can cycle).
+      int most = 0;
+      for (const int f : faces_of[q]) most = std::max(most, merges[f]);
+      if (most >= 4) continue;
+      // A neighbour's label that is opposite to no other neighbour, else any such label, else
+      // any neighbour's label.
+      std::array<int, 6> around{};
+      for (const int r : nb[q]) around[P.label[r]] = 1;
+      std::vector<int> cand, fallback, any;
+      for (int l = 0; l < 6; ++l) {
+        if (l == P.label[q]) continue;
+        if (around[l]) any.push_back(l);
+        if (around[l ^ 1]) continue;
+        (around[l] ? cand : fallback).push_back(l);
+      }
+      if (cand.empty()) cand = !fallback.empty() ? fallback : any;
+      if (cand.empty()) continue;
+      const int l = best_label(faces_of[q], cand, N);
+      for (const int f : faces_of[q]) {
+        lab[f] = l;
+        ++merges[f];
+      }
+      changed += P.size[q];
+      locked[q] = 1;
+      for (const int r : nb[q]) locked[r] = 1;
+    }
+    if (changed) {
+      total += changed;
+      continue;
+    }
+    // 3. Vertices that see one patch twice (a pinch) or two opposite labels: the smallest
+    //    offending run of faces around the vertex joins a neighbouring run.
+    std::vector<char> touched(nf, 0);
+    for (int v = 0; v < static_cast<int>(s.vfaces.size()); ++v) {
+      if (vp[v].size() < 2) continue;
+      const auto ring = fan(s, v);
+      const int m = static_cast<int>(ring.size());
+      int start = 0;  // a run boundary, so runs do not wrap
+      while (start < m && P.of_face[ring[start]] == P.of_face[ring[(start + m - 1) % m]]) ++start;
+      if (start == m) continue;
+      std::vector<std::vector<int>> runs;
+      for (int i = 0; i < m; ++i) {
+        const int f = ring[(start + i) % m];
+        if (i == 0 || P.of_face[f] != P.of_face[runs.back().back()]) runs.emplace_back();
+        runs.back().push_back(f);
+      }
+      std::map<int, int> count;
+      std::array<int, 6> has{};
+      for (const auto& r : runs) {
+        ++count[P.of_face[r.front()]];
+        has[lab[r.front()]] = 1;
+      }
+      int worst = -1;
+      for (int r = 0; r < static_cast<int>(runs.size()); ++r) {
+        const int l = lab[runs[r].front()];
+        const bool offending = count[P.of_face[runs[r].front()]] > 1 || has[l ^ 1];
+        if (offending && (worst < 0 || runs[r].size() < runs[worst].size())) worst = r;
+      }
+      if (worst < 0) continue;
+      bool free = true;
+      for (const int f : runs[worst]) free = free && !touched[f];
+      if (!free) continue;
+      const int nr = static_cast<int>(runs.size());
+      const int before = lab[runs[(worst + nr - 1) % nr].front()], after = lab[runs[(worst + 1) % nr].front()];
+      std::vector<int> cand;
+      const int own = lab[runs[worst].front()];
+      for (const int l : {before, after})
+        if (l != own && !opposite(l, own)) cand.push_back(l);
+      if (cand.empty()) cand = {before};
+      const int l = best_label(runs[worst], cand, N);
+      for (const int f : runs[worst]) {
+        lab[f] = l;
+        touched[f] = 1;
+      }
+      changed += static_cast<int>(runs[worst].size());
+    }
+    total += changed;
+    if (!changed) break;
+  }
+  // Whatever the rounds left: no face next to an opposite label (the field would be refused).
+  for (bool again = true; again;) {
+    again = false;
+    for (int f = 0; f < nf; ++f) {
+      std::array<int, 6> around{};
+      bool clash = false;
+      for (const int g : s.adj[f]) {
+        around[lab[g]] = 1;
+        clash = clash || opposite(lab[f], lab[g]);
+      }
+      if (!clash) continue;
+      std::vector<int> cand;
+      for (int l = 0; l < 6; ++l)
+        if (!around[l ^ 1]) cand.push_back(l);
+      lab[f] = best_label({f}, cand, N);
+      ++total;
+      again = true;
+    }
+  }
+  return total;
+}
+
+// Boundary edge sums from the labels: pi inside a patch, pi/2 or 3 pi/2 between two patches,
+// convex or concave as the source surface turns between them (summed over their common edges).
+std::map<Key2, double> boundary_edge_sums(const Surface& s, const Positions& V, const std::vector<int>& lab,
+                                          const Patches& P, PolycubeReport* report) {
+  for (int f = 0; f < static_cast<int>(lab.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int g = s.adj[f][k];
+      if (opposite(lab[f], lab[g]))
+        throw InvalidInput(fmt::format("polycube: boundary triangles {} {} {} ({}) and {} {} {} ({}) share an edge but have "
+                                       "opposite labels: no polycube realizes them", s.F(f, 0), s.F(f, 1), s.F(f, 2),
+                                       axis_label_name(lab[f]), s.F(g, 0), s.F(g, 1), s.F(g, 2), axis_label_name(lab[g])));
+    }
+  auto turn = pair_turns(s, V, lab, P);
+  std::map<Key2, double> sums;
+  for (int f = 0; f < static_cast<int>(lab.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = s.F(f, k), b = s.F(f, (k + 1) % 3), g = s.adj[f][k];
+      if (a > b) continue;  // each edge once
+      double value = kPi;
+      if (P.of_face[g] != P.of_face[f]) value = turn[key2(P.of_face[f], P.of_face[g])] >= 0 ? kPi / 2 : 3 * kPi / 2;
+      sums[key2(a, b)] = value;
+      if (report) {
+        if (value == kPi) ++report->n_flat_edges;
+        else if (value < kPi) ++report->n_convex_edges;
+        else ++report->n_concave_edges;
+      }
+    }
+  return sums;
+}
+
+// Midpoint splits of edges on a growing mesh, carrying the boundary labels and the prescribed
+// sums of interior edges to the halves.
+struct Splitter {
+  std::vector<Eigen::Vector3d> V;
+  std::vector<Eigen::Vector4i> T;
+  std::vector<std::vector<int>> incident;  // vertex -> tets
+  std::map<Key3, int> labels;
+  std::map<Key2, double> interior_sums;
+  int n_splits = 0;
+
+  Splitter(const Positions& P, const TetIndices& tets) {
+    V.resize(static_cast<std::size_t>(P.rows()));
+    for (Eigen::Index v = 0; v < P.rows(); ++v) V[v] = P.row(v).transpose();
+    T.resize(static_cast<std::size_t>(tets.rows()));
+    incident.assign(V.size(), {});
+    for (Eigen::Index t = 0; t < tets.rows(); ++t) {
+      T[t] = tets.row(t).transpose();
+      for (int k = 0; k < 4; ++k) incident[T[t][k]].push_back(static_cast<int>(t));
+    }
+  }
+  TetIndices tets() const {
+    TetIndices out(static_cast<Eigen::Index>(T.size()), 4);
+    for (std::size_t t = 0; t < T.size(); ++t) out.row(static_cast<Eigen::Index>(t)) = T[t].transpose();
+    return out;
+  }
+  Positions positions() const {
+    Positions out(static_cast<Eigen::Index>(V.size()), 3);
+    for (std::size_t v = 0; v < V.size(); ++v) out.row(static_cast<Eigen::Index>(v)) = V[v].transpose();
+    return out;
+  }
+  static bool has(const Eigen::Vector4i& t, int v) { return t[0] == v || t[1] == v || t[2] == v || t[3] == v; }
+  static void replace(Eigen::Vector4i& t, int from, int to) {
+    for (int k = 0; k < 4; ++k)
+      if (t[k] == from) t[k] = to;
+  }
+
+  /// Split edge (u, v) at its midpoint; false when the edge no longer exists.
+  bool split(int u, int v) {
+    std::vector<int> around;
+    for (const int t : incident[u])
+      if (has(T[t], v)) around.push_back(t);
+    if (around.empty()) return false;
+    const int w = static_cast<int>(V.size());
+    V.push_back((V[u] + V[v]) / 2);
+    incident.emplace_back();
+    for (const int t : around) {
+      // Labelled boundary faces of t on the edge: (u, v, c) -> (u, w, c), (w, v, c).
+      for (int k = 0; k < 4; ++k) {
+        const int c = T[t][k];
+        if (c == u || c == v) continue;
+        const auto it = labels.find(key3(u, v, c));
+        if (it == labels.end()) continue;
+        const int l = it->second;
+        labels.erase(it);
+        labels[key3(u, w, c)] = l;
+        labels[key3(w, v, c)] = l;
+      }
+      Eigen::Vector4i second = T[t];
+      replace(T[t], v, w);  // keeps u: the half at u (orientation kept, w is on the segment)
+      replace(second, u, w);
+      auto& iv = incident[v];
+      iv.erase(std::find(iv.begin(), iv.end(), t));
+      incident[w].push_back(t);
+      const int t2 = static_cast<int>(T.size());
+      T.push_back(second);
+      for (int k = 0; k < 4; ++k) incident[second[k]].push_back(t2);
+    }
+    if (const auto it = interior_sums.find(key2(u, v)); it != interior_sums.end()) {
+      const double value = it->second;
+      interior_sums.erase(it);
+      interior_sums[key2(u, w)] = value;
+      interior_sums[key2(w, v)] = value;
+    }
+    ++n_splits;
+    return true;
+  }
+};
+
+int longest_free_edge(const Splitter& sp, const std::vector<int>& verts, const std::vector<char>& edge_on_boundary,
+                      const angles::Topology& topo, std::pair<int, int>& out) {
+  double best = -1;
+  for (std::size_t i = 0; i < verts.size(); ++i)
+    for (std::size_t j = i + 1; j < verts.size(); ++j) {
+      const int e = topo.find_edge(verts[i], verts[j]);
+      if (e < 0 || edge_on_boundary[e]) continue;
+      const double len = (sp.V[verts[i]] - sp.V[verts[j]]).squaredNorm();
+      if (len > best) {
+        best = len;
+        out = {verts[i], verts[j]};
+      }
+    }
+  return best >= 0;
+}
+
+} // namespace
+
+PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& given,
+                                const PolycubeOptions& options) {
+  if (!field.positions) throw InvalidInput("polycube: the field has no source positions (run mesh2angles on the surface or mesh)");
+  PolycubeReport report;
+  const int n_vertices = static_cast<int>(field.n_vertices);
+  Surface s = build_surface(field.tets, n_vertices);
+  const int nf = static_cast<int>(s.F.rows());
+  report.n_boundary_faces = nf;
+  std::vector<int> lab(nf, -1);
+  const auto& source = !given.empty() ? given : field.face_labels;
+  report.label_source = !given.empty() ? "file" : (!field.face_labels.empty() ? "field" : "automatic");
+  if (!source.empty()) {
+    std::map<Key3, int> index;
+    for (int f = 0; f < nf; ++f) index[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = f;
+    for (const auto& l : source) {
+      const auto it = index.find(key3(l.a, l.b, l.c));
+      if (it == index.end())
+        throw InvalidInput(fmt::format("polycube: labelled triangle {} {} {} is not a boundary face", l.a, l.b, l.c));
+      if (l.label < 0 || l.label > 5)
+        throw InvalidInput(fmt::format("polycube: triangle {} {} {} has label {} (expected 0..5)", l.a, l.b, l.c, l.label));
+      lab[it->second] = l.label;
+    }
+    for (int f = 0; f < nf; ++f)
+      if (lab[f] < 0)
+        throw InvalidInput(fmt::format("polycube: boundary triangle {} {} {} has no label ({} of {} labelled)", s.F(f, 0),
+                                       s.F(f, 1), s.F(f, 2), source.size(), nf));
+  } else {
+    const auto N = face_normals(s, *field.positions);
+    for (int f = 0; f < nf; ++f) lab[f] = nearest_axis(N[f]);
+  }
+  if (report.label_source == "automatic" || options.cleanup_given_labels)
+    report.n_relabelled = cleanup(s, *field.positions, lab, options);
+
+  // Combinatorial corrections: split until no tet, face or edge is forced to degenerate.
+  Splitter sp(*field.positions, field.tets);
+  for (int f = 0; f < nf; ++f) sp.labels[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = lab[f];
+  {
+    const auto topo0 = angles::build_topology(field.tets, n_vertices);
+    for (const auto& e : field.edge_sums) {
+      const int id = topo0.find_edge(e.a, e.b);
+      if (id >= 0 && !topo0.edge_on_boundary[id]) sp.interior_sums[key2(e.a, e.b)] = e.value;
+    }
+  }
+  const double tb = options.theta_bound;
+  std::map<Key2, double> sums;
+  angles::Topology topo;
+  Patches P;
+  for (int round = 0;; ++round) {
+    const TetIndices T = sp.tets();
+    const int nv = static_cast<int>(sp.V.size());
+    const Positions V = sp.positions();
+    topo = angles::build_topology(T, nv);
+    s = build_surface(T, nv);
+    lab.assign(static_cast<std::size_t>(s.F.rows()), 0);
+    for (Eigen::Index f = 0; f < s.F.rows(); ++f) lab[f] = sp.labels.at(key3(s.F(f, 0), s.F(f, 1), s.F(f, 2)));
+    P = find_patches(s, lab);
+    report.n_flat_edges = report.n_convex_edges = report.n_concave_edges = 0;
+    sums = boundary_edge_sums(s, V, lab, P, &report);
+    if (round == options.max_split_rounds) break;
+    const auto vp = vertex_patches(s, P);
+    std::vector<std::pair<int, int>> todo;
+    int unresolved = 0;
+    std::pair<int, int> e;
+    // (a) all four vertices of a tet on one patch (two boundary faces in a patch, ...).
+    for (Eigen::Index t = 0; t < T.rows(); ++t) {
+      const auto common = intersect(intersect(vp[T(t, 0)], vp[T(t, 1)]), intersect(vp[T(t, 2)], vp[T(t, 3)]));
+      if (common.empty()) continue;
+      if (longest_free_edge(sp, {T(t, 0), T(t, 1), T(t, 2), T(t, 3)}, topo.edge_on_boundary, topo, e)) {
+        todo.push_back(e);
+        ++report.n_split_flat_tet;
+      } else {
+        ++unresolved;
+      }
+    }
+    // (b) an interior face with its three vertices on one line (two patches of two axes), or
+    //     touching two singular edges (Sec. 5.1: split the third edge).
+    const auto singular = [&](int a, int b) {
+      const int id = topo.find_edge(a, b);
+      if (topo.edge_on_boundary[id]) return sums.at(key2(a, b)) != kPi;
+      const auto it = sp.interior_sums.find(key2(a, b));
+      return it != sp.interior_sums.end() && std::abs(it->second - 2 * kPi) > 1e-12;
+    };
+    for (const auto& face : topo.interior_faces) {
+      const auto& f = face.vertices;
+      const auto common = intersect(intersect(vp[f[0]], vp[f[1]]), vp[f[2]]);
+      const bool on_line = spans_two_axes(common, P);
+      int n_singular = 0, free_edge = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (singular(f[k], f[(k + 1) % 3])) ++n_singular;
+        else free_edge = k;
+      }
+      const bool interior_singular = !sp.interior_sums.empty() && n_singular == 2;
+      if (!on_line && !interior_singular) continue;
+      if (interior_singular && !on_line) {
+        const int a = f[free_edge], b = f[(free_edge + 1) % 3];
+        if (!topo.edge_on_boundary[topo.find_edge(a, b)]) {
+          todo.push_back({a, b});
+          ++report.n_split_line_face;
+          continue;
+        }
+      }
+      if (longest_free_edge(sp, {f[0], f[1], f[2]}, topo.edge_on_boundary, topo, e)) {
+        todo.push_back(e);
+        ++report.n_split_line_face;
+      } else {
+        ++unresolved;
+      }
+    }
+    // (c) an edge with both ends at one polycube corner (on patches of all three axes).
+    for (int id = 0; id < topo.n_edges(); ++id) {
+      const auto [a, b] = topo.edges[id];
+      if (spans_three_axes(intersect(vp[a], vp[b]), P)) {
+        todo.push_back({a, b});
+        ++report.n_split_corner_edge;
+      }
+    }
+    // (d) a boundary edge sum above |T_e| (pi - 2 theta_b): split the edge opposite to it in
+    //     its tet of largest angle there.
+    const DihedralAngles A = angles::dihedral_angles(V, T);
+    for (const auto& [k, value] : sums) {
+      const int id = topo.find_edge(k.first, k.second);
+      const int begin = topo.wheel_offsets[id], end = topo.wheel_offsets[id + 1];
+      if (value <= (end - begin) * (kPi - 2 * tb)) continue;
+      int best = begin;
+      for (int w = begin; w < end; ++w)
+        if (A(topo.wheel[w].tet, topo.wheel[w].column) > A(topo.wheel[best].tet, topo.wheel[best].column)) best = w;
+      const int t = topo.wheel[best].tet, c = opposite_column(topo.wheel[best].column);
+      todo.push_back({T(t, kEdgeVertices[c][0]), T(t, kEdgeVertices[c][1])});
+      ++report.n_split_edge_sum;
+    }
+    // (e) a boundary face with its three vertices on one line (a tooth of a patch boundary that
+    //     given labels keep): split its longest edge inside its patch (the new vertex lies on
+    //     that patch only); a face without such an edge needs other labels.
+    for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+      if (!spans_two_axes(intersect(intersect(vp[s.F(f, 0)], vp[s.F(f, 1)]), vp[s.F(f, 2)]), P)) continue;
+      double best = -1;
+      for (int k = 0; k < 3; ++k) {
+        const int a = s.F(f, k), b = s.F(f, (k + 1) % 3);
+        if (P.of_face[s.adj[f][k]] != P.of_face[f]) continue;
+        const double len = (sp.V[a] - sp.V[b]).squaredNorm();
+        if (len > best) {
+          best = len;
+          e = {a, b};
+        }
+      }
+      if (best < 0) {
+        ++unresolved;
+        continue;
+      }
+      todo.push_back(e);
+      ++report.n_split_line_face;
+    }
+    report.n_unresolved = unresolved;
+    if (todo.empty()) break;
+    std::sort(todo.begin(), todo.end(), [](auto x, auto y) { return key2(x.first, x.second) < key2(y.first, y.second); });
+    for (const auto& [a, b] : todo) sp.split(a, b);
+  }
+  report.n_patches = P.count();
+  {
+    const auto turning = bad_turning(s, lab, P, pair_turns(s, sp.positions(), lab, P));
+    report.n_invalid_patches = static_cast<int>(std::count(turning.begin(), turning.end(), 1));
+  }
+  report.n_vertices_added = static_cast<int>(sp.V.size()) - n_vertices;
+  report.n_tets_added = static_cast<int>(sp.T.size()) - static_cast<int>(field.tets.rows());
+  report.genus = topo.report.genus;
+  report.injectivity_guaranteed = report.genus == 0;
+
+  // The field: split mesh, angles from the (split) source positions, the constraints.
+  field.tets = sp.tets();
+  field.positions = sp.positions();
+  field.n_vertices = sp.V.size();
+  field.angles = angles::dihedral_angles(*field.positions, field.tets);
+  field.face_labels.clear();
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) field.face_labels.push_back({s.F(f, 0), s.F(f, 1), s.F(f, 2), lab[f]});
+  field.edge_sums.clear();
+  double bound = tb;
+  if (options.bound_below_source) bound = std::min(bound, 0.5 * field.angles.minCoeff());
+  for (const auto& [k, value] : sums) {
+    field.edge_sums.push_back({k.first, k.second, value});
+    const int id = topo.find_edge(k.first, k.second);
+    const double n = topo.wheel_offsets[id + 1] - topo.wheel_offsets[id];
+    bound = std::min(bound, 0.9 * value / n);
+  }
+  for (const auto& [k, value] : sp.interior_sums) field.edge_sums.push_back({k.first, k.second, value});
+  field.corner_angles.clear();
+  field.fixed_vertices.clear();
+  field.similarity.reset();
+  field.theta_bound = bound;
+  report.theta_bound = bound;
+  return report;
+}
+
+} // namespace dihedra::apps

@@ -1,0 +1,154 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Polycube label side files (formats/POLYCUBE_LABELS.md) and the normal-deviation measure.
+#include <dihedra/apps/polycube.hpp>
+#include <dihedra/core/errors.hpp>
+#include <dihedra/core/file_io.hpp>
+
+#include <Eigen/Geometry>
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+namespace dihedra::apps {
+
+namespace {
+constexpr std::array<const char*, 6> kNames{"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+
+int parse_label(const std::string& word) {
+  std::string w = word;
+  std::transform(w.begin(), w.end(), w.begin(), [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
+  for (int k = 0; k < 6; ++k)
+    if (w == kNames[k]) return k;
+  if (w.size() == 1 && w[0] >= '0' && w[0] <= '5') return w[0] - '0';
+  return -1;
+}
+
+std::array<int, 3> sorted_key(int a, int b, int c) {
+  std::array<int, 3> k{a, b, c};
+  std::sort(k.begin(), k.end());
+  return k;
+}
+} // namespace
+
+const char* axis_label_name(int label) { return label >= 0 && label < 6 ? kNames[label] : "?"; }
+
+Eigen::Vector3d axis_of_label(int label) {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  n[label / 2] = label % 2 == 0 ? 1.0 : -1.0;
+  return n;
+}
+
+LabelFile parse_label_file(const std::string& text, const std::string& name) {
+  LabelFile out;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0, form = 0;  // 1 bare, 3 explicit
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string s; words >> s;) w.push_back(s);
+    if (w.empty()) continue;
+    const auto fail = [&](const std::string& what) {
+      throw FormatError(fmt::format("{}: line {}: {}", name, line_no, what));
+    };
+    if (w.size() != 1 && w.size() != 4)
+      fail(fmt::format("expected a label or 'a b c LABEL', found {} fields", w.size()));
+    const int this_form = w.size() == 1 ? 1 : 3;
+    if (form && form != this_form) fail("mixes bare labels and 'a b c LABEL' lines (use one form per file)");
+    form = this_form;
+    const int label = parse_label(w.back());
+    if (label < 0) fail(fmt::format("unknown label '{}' (expected +X -X +Y -Y +Z -Z or 0..5)", w.back()));
+    if (form == 1) {
+      out.labels.push_back(label);
+      continue;
+    }
+    std::array<int, 3> v{};
+    for (int k = 0; k < 3; ++k) {
+      std::size_t used = 0;
+      long long id = -1;
+      try {
+        id = std::stoll(w[k], &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != w[k].size()) fail(fmt::format("vertex id '{}' is not an integer", w[k]));
+      if (id < 0 || id > 2147483647LL) fail(fmt::format("vertex id {} is out of range", w[k]));
+      v[k] = static_cast<int>(id);
+    }
+    if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) fail("the triangle repeats a vertex");
+    out.triangles.push_back({v[0], v[1], v[2], label});
+  }
+  if (out.labels.empty() && out.triangles.empty()) throw FormatError(name + ": no labels (empty file)");
+  return out;
+}
+
+LabelFile read_label_file(const std::string& path) {
+  InputFile file(path);
+  std::stringstream all;
+  all << file.stream().rdbuf();
+  return parse_label_file(all.str(), file.display_name());
+}
+
+void write_label_file(const std::string& path, const std::vector<format::FaceLabel>& labels) {
+  OutputFile file(path, false);
+  auto& out = file.stream();
+  out << "# polycube labels (formats/POLYCUBE_LABELS.md): a b c LABEL, outward triangle, 0-based vertex ids\n";
+  for (const auto& l : labels) out << l.a << ' ' << l.b << ' ' << l.c << ' ' << axis_label_name(l.label) << '\n';
+  file.commit();
+}
+
+std::vector<format::FaceLabel> labels_for_boundary(const LabelFile& file, const TetIndices& T, const std::string& name) {
+  const TriIndices F = boundary_faces(T);
+  std::vector<format::FaceLabel> out;
+  if (!file.labels.empty()) {
+    if (static_cast<Eigen::Index>(file.labels.size()) != F.rows())
+      throw InvalidInput(fmt::format("{}: {} labels for {} boundary triangles", name, file.labels.size(), F.rows()));
+    for (Eigen::Index f = 0; f < F.rows(); ++f) out.push_back({F(f, 0), F(f, 1), F(f, 2), file.labels[f]});
+    return out;
+  }
+  std::map<std::array<int, 3>, int> index;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) index[sorted_key(F(f, 0), F(f, 1), F(f, 2))] = static_cast<int>(f);
+  std::vector<int> seen(static_cast<std::size_t>(F.rows()), 0);
+  for (const auto& t : file.triangles) {
+    const auto it = index.find(sorted_key(t.a, t.b, t.c));
+    if (it == index.end())
+      throw InvalidInput(fmt::format("{}: triangle {} {} {} is not a boundary face of the mesh", name, t.a, t.b, t.c));
+    if (seen[it->second]++)
+      throw InvalidInput(fmt::format("{}: triangle {} {} {} is labelled twice", name, t.a, t.b, t.c));
+    const int f = it->second;
+    out.push_back({F(f, 0), F(f, 1), F(f, 2), t.label});
+  }
+  return out;
+}
+
+NormalDeviation normal_deviation(const Positions& V, const TetIndices& T, const std::vector<format::FaceLabel>& labels) {
+  const TriIndices F = boundary_faces(T);
+  std::map<std::array<int, 3>, int> index;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) index[sorted_key(F(f, 0), F(f, 1), F(f, 2))] = static_cast<int>(f);
+  NormalDeviation d;
+  double sum = 0;
+  for (const auto& l : labels) {
+    const auto it = index.find(sorted_key(l.a, l.b, l.c));
+    if (it == index.end())
+      throw InvalidInput(fmt::format("normal deviation: labelled triangle ({}, {}, {}) is not a boundary face", l.a, l.b, l.c));
+    const int f = it->second;
+    const Eigen::Vector3d p0 = V.row(F(f, 0)).transpose();
+    const Eigen::Vector3d n = (V.row(F(f, 1)).transpose() - p0).cross(V.row(F(f, 2)).transpose() - p0);
+    const Eigen::Vector3d a = axis_of_label(l.label);
+    const double deg = std::atan2(n.cross(a).norm(), n.dot(a)) * 180 / std::numbers::pi;
+    d.max_deg = std::max(d.max_deg, deg);
+    sum += deg;
+    ++d.n_faces;
+  }
+  d.mean_deg = d.n_faces ? sum / d.n_faces : 0;
+  return d;
+}
+
+} // namespace dihedra::apps

@@ -1,0 +1,368 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The polycube pipeline of Sec. 5.1 in process: angles-edit polycube | angles-flatten |
+// angles2mesh. A ball must come out a cube: zero inverted tets, every labelled boundary normal
+// within 1 degree of its axis, reconstructed angles equal to the flattened ones.
+#include "test_support.hpp"
+
+#include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/summary.hpp>
+#include <dihedra/angles/topology.hpp>
+#include <dihedra/apps/generate.hpp>
+#include <dihedra/apps/interpolate.hpp>  // prescribe
+#include <dihedra/apps/polycube.hpp>
+#include <dihedra/core/errors.hpp>
+#include <dihedra/core/local_edges.hpp>
+#include <dihedra/flatten/flatten.hpp>
+#include <dihedra/format/mesh_io.hpp>
+#include <dihedra/reconstruct/reconstruct.hpp>
+#ifdef DIHEDRA_WITH_TETGEN
+#include <dihedra/angles/tetrahedralize.hpp>
+#endif
+
+#include <Eigen/Geometry>
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <numbers>
+#include <set>
+
+using namespace dihedra;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+struct Outcome {
+  apps::PolycubeReport prep;
+  bool converged = false;
+  int inverted = 0;
+  apps::NormalDeviation deviation;
+  double max_angle_diff_deg = 0;  ///< flattened vs reconstructed
+  int n_tets = 0;
+};
+
+Outcome polycube(format::AngleField field, const std::vector<format::FaceLabel>& labels = {}) {
+  Outcome o;
+  o.prep = apps::prepare_polycube(field, labels);
+  flatten::Options fo;
+  fo.immersion = reconstruct::positions_for_flattening;
+  o.converged = flatten::flatten(field, fo).converged;
+  const auto rec = reconstruct::reconstruct(field);
+  o.inverted = angles::tet_quality(rec.V, field.tets).n_inverted;
+  o.deviation = apps::normal_deviation(rec.V, field.tets, field.face_labels);
+  o.max_angle_diff_deg = rec.report.max_angle_error_deg;
+  o.n_tets = static_cast<int>(field.tets.rows());
+  return o;
+}
+
+void check_cube(const Outcome& o, const char* name) {
+  INFO(name << ": tets " << o.n_tets << ", patches " << o.prep.n_patches << ", inverted " << o.inverted
+            << ", normal deviation max " << o.deviation.max_deg << " mean " << o.deviation.mean_deg
+            << " deg, flat vs reconstructed " << o.max_angle_diff_deg << " deg");
+  CHECK(o.converged);
+  CHECK(o.inverted == 0);
+  CHECK(o.deviation.n_faces >= o.prep.n_boundary_faces);  // every boundary face (splits add some)
+  CHECK(o.deviation.max_deg < 1.0);
+  CHECK(o.max_angle_diff_deg < 1e-3);
+}
+
+// The labels of the field's boundary (what --write-labels writes).
+std::set<int> labels_used(const format::AngleField& f) {
+  std::set<int> s;
+  for (const auto& l : f.face_labels) s.insert(l.label);
+  return s;
+}
+} // namespace
+
+TEST_CASE("polycube: a generated ball becomes a cube (automatic labels)") {
+  const TetMesh ball = apps::ball_mesh(6);
+  format::AngleField field = angles::angle_field_of(ball);
+  const Outcome o = polycube(field);
+  CHECK(o.prep.label_source == "automatic");
+  CHECK(o.prep.n_patches == 6);
+  CHECK(o.prep.n_convex_edges > 0);
+  CHECK(o.prep.n_concave_edges == 0);
+  CHECK(o.prep.genus == 0);
+  CHECK(o.prep.injectivity_guaranteed);
+  check_cube(o, "ball 6");
+}
+
+#ifdef DIHEDRA_WITH_TETGEN
+TEST_CASE("polycube: the bundled icosphere, tetrahedralized by TetGen, becomes a cube") {
+  const char* src = std::getenv("DIHEDRA_SOURCE");
+  REQUIRE(src != nullptr);
+  const TriangleMesh surface = format::read_surface(std::string(src) + "/data/sphere.off");
+  const TetMesh mesh = angles::tetrahedralize(surface);
+  format::AngleField field = angles::angle_field_of(mesh);
+  const Outcome o = polycube(field);
+  CHECK(o.prep.n_patches == 6);
+  check_cube(o, "icosphere");
+}
+#endif
+
+TEST_CASE("polycube: a tet with two boundary faces in one patch is split (Sec. 5.1 corrections)") {
+  // A unit cube of 6 tets with a low pyramid on top: the two pyramid tets each have two
+  // boundary faces that the +Z patch makes coplanar, and a flat edge (sum pi) in one tet.
+  TetMesh m = apps::box_mesh(1, 1, 1, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
+  const int apex = static_cast<int>(m.V.rows());
+  m.V.conservativeResize(apex + 1, 3);
+  m.V.row(apex) << 0.5, 0.5, 1.05;
+  const TriIndices F = boundary_faces(m.T);
+  std::vector<Eigen::Vector4i> extra;
+  for (int f = 0; f < F.rows(); ++f) {
+    bool top = true;
+    for (int k = 0; k < 3; ++k) top = top && m.V(F(f, k), 2) == 1.0;
+    if (top) extra.emplace_back(F(f, 0), F(f, 1), F(f, 2), apex);  // apex on the outward side
+  }
+  REQUIRE(extra.size() == 2);
+  const Eigen::Index n = m.T.rows();
+  m.T.conservativeResize(n + 2, 4);
+  for (int k = 0; k < 2; ++k) m.T.row(n + k) = extra[k].transpose();
+  REQUIRE(angles::tet_quality(m.V, m.T).n_inverted == 0);
+
+  format::AngleField field = angles::angle_field_of(m);
+  apps::PolycubeReport rep;
+  {
+    format::AngleField probe = field;
+    rep = apps::prepare_polycube(probe);
+    // Every prescribed boundary sum now fits in its tets, and no tet lies in one patch.
+    const auto topo = angles::build_topology(probe.tets, static_cast<int>(probe.n_vertices));
+    for (const auto& e : probe.edge_sums) {
+      const int id = topo.find_edge(e.a, e.b);
+      REQUIRE(id >= 0);
+      const int tets = topo.wheel_offsets[id + 1] - topo.wheel_offsets[id];
+      CHECK(e.value <= tets * (kPi - 2 * *probe.theta_bound));
+    }
+    CHECK(probe.tets.rows() > m.T.rows());
+    CHECK(angles::tet_quality(*probe.positions, probe.tets).n_inverted == 0);
+    CHECK(labels_used(probe) == std::set<int>{0, 1, 2, 3, 4, 5});
+  }
+  CHECK(rep.n_split_flat_tet + rep.n_split_edge_sum >= 1);
+  CHECK(rep.n_vertices_added >= 1);
+  CHECK(rep.n_unresolved == 0);
+  check_cube(polycube(field), "cube with a roof");
+}
+
+TEST_CASE("polycube: opposite labels side by side are refused") {
+  const TetMesh box = apps::box_mesh(1, 1, 1, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
+  format::AngleField field = angles::angle_field_of(box);
+  const TriIndices F = boundary_faces(box.T);
+  std::vector<format::FaceLabel> labels;
+  for (int f = 0; f < F.rows(); ++f) labels.push_back({F(f, 0), F(f, 1), F(f, 2), f == 0 ? 1 : 0});  // +X but one -X
+  CHECK_THROWS_AS(apps::prepare_polycube(field, labels), InvalidInput);
+  labels.pop_back();  // one boundary triangle unlabelled
+  CHECK_THROWS_AS(apps::prepare_polycube(field, labels), InvalidInput);
+  format::AngleField no_positions = field;
+  no_positions.positions.reset();
+  CHECK_THROWS_AS(apps::prepare_polycube(no_positions), InvalidInput);
+}
+
+TEST_CASE("polycube label files: both forms parse, errors name the line") {
+  const auto bare = apps::parse_label_file("# comment\n+X\n-y  # lower case\n\n4\n-Z\n", "l.txt");
+  CHECK(bare.labels == std::vector<int>{0, 3, 4, 5});
+  const auto explicit_form = apps::parse_label_file("0 1 2 +Z\n2 1 3 1\n", "l.txt");
+  REQUIRE(explicit_form.triangles.size() == 2);
+  CHECK(explicit_form.triangles[1].label == 1);
+  CHECK(explicit_form.triangles[1].a == 2);
+  const auto message = [](const std::string& text) {
+    try {
+      (void)apps::parse_label_file(text, "l.txt");
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(message("+X\n+W\n") == "l.txt: line 2: unknown label '+W' (expected +X -X +Y -Y +Z -Z or 0..5)");
+  CHECK(message("+X\n0 1 2 +X\n").find("line 2: mixes") != std::string::npos);
+  CHECK(message("0 1 +X\n").find("line 1: expected a label") != std::string::npos);
+  CHECK(message("0 -1 2 +X\n").find("line 1: vertex id -1 is out of range") != std::string::npos);
+  CHECK(message("0 x 2 +X\n").find("line 1: vertex id 'x' is not an integer") != std::string::npos);
+  CHECK(message("0 2 2 +X\n").find("repeats a vertex") != std::string::npos);
+  CHECK(message("6\n").find("unknown label '6'") != std::string::npos);
+  CHECK(message("# only a comment\n") == "l.txt: no labels (empty file)");
+
+  // Against a mesh: the count of a bare file, the triangles of an explicit one; round trip.
+  const TetMesh box = apps::box_mesh(1, 1, 1, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
+  CHECK_THROWS_AS(apps::labels_for_boundary(bare, box.T, "l.txt"), InvalidInput);  // 4 labels, 12 faces
+  const auto not_boundary = apps::parse_label_file("0 7 3 +X\n", "l.txt");  // the main diagonal 0-7 is interior
+  CHECK_THROWS_AS(apps::labels_for_boundary(not_boundary, box.T, "l.txt"), InvalidInput);
+  format::AngleField field = angles::angle_field_of(box);
+  (void)apps::prepare_polycube(field);
+  const std::string path = test::temp_dir() + "/labels.txt";
+  apps::write_label_file(path, field.face_labels);
+  const auto back = apps::labels_for_boundary(apps::read_label_file(path), field.tets, path);
+  REQUIRE(back.size() == field.face_labels.size());
+  for (std::size_t i = 0; i < back.size(); ++i) CHECK(back[i].label == field.face_labels[i].label);
+}
+
+TEST_CASE("polycube: normal deviation measures the angle to the axis") {
+  const TetMesh box = apps::box_mesh(2, 2, 2, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
+  format::AngleField field = angles::angle_field_of(box);
+  (void)apps::prepare_polycube(field);
+  CHECK(apps::normal_deviation(box.V, box.T, field.face_labels).max_deg < 1e-9);
+  // Rotating the box by 10 degrees about z tilts the side faces by 10 degrees, not the top.
+  Positions R = box.V;
+  const double c = std::cos(10 * kPi / 180), s = std::sin(10 * kPi / 180);
+  for (Eigen::Index v = 0; v < R.rows(); ++v) R.row(v) << c * box.V(v, 0) - s * box.V(v, 1), s * box.V(v, 0) + c * box.V(v, 1), box.V(v, 2);
+  const auto d = apps::normal_deviation(R, box.T, field.face_labels);
+  CHECK(d.max_deg == doctest::Approx(10).epsilon(1e-9));
+  CHECK(d.mean_deg == doctest::Approx(10.0 * 4 / 6).epsilon(1e-9));
+}
+
+namespace {
+/// The box [-1,1]^2 x [0,h] (n x n x m cells, n even) cut along the half-plane y = 0, x > 0: the
+/// tets below the plane get their own copies of its vertices, so the cut becomes two boundary
+/// sheets that end on the chain of edges x = y = 0 (which stays one chain of edges).
+struct SlitBox {
+  TetMesh mesh;
+  std::vector<std::pair<int, int>> chain;  ///< the edges x = y = 0, bottom to top
+};
+SlitBox slit_box(int n, int m, double h) {
+  SlitBox s;
+  s.mesh = apps::box_mesh(n, n, m, Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(1, 1, h));
+  Positions& V = s.mesh.V;
+  const int nv = static_cast<int>(V.rows());
+  std::vector<int> copy(nv, -1);
+  std::vector<Eigen::RowVector3d> extra;
+  for (Eigen::Index t = 0; t < s.mesh.T.rows(); ++t) {
+    double cy = 0;
+    for (int k = 0; k < 4; ++k) cy += V(s.mesh.T(t, k), 1) / 4;
+    if (cy > 0) continue;
+    for (int k = 0; k < 4; ++k) {
+      const int v = s.mesh.T(t, k);
+      if (std::abs(V(v, 1)) > 1e-12 || V(v, 0) < 1e-12) continue;  // not on the cut (x > 0, y = 0)
+      if (copy[v] < 0) {
+        copy[v] = nv + static_cast<int>(extra.size());
+        extra.push_back(V.row(v));
+      }
+      s.mesh.T(t, k) = copy[v];
+    }
+  }
+  V.conservativeResize(nv + static_cast<Eigen::Index>(extra.size()), 3);
+  for (std::size_t i = 0; i < extra.size(); ++i) V.row(nv + static_cast<Eigen::Index>(i)) = extra[i];
+  std::vector<std::pair<double, int>> axis;
+  for (int v = 0; v < nv; ++v)
+    if (std::abs(V(v, 0)) < 1e-12 && std::abs(V(v, 1)) < 1e-12) axis.push_back({V(v, 2), v});
+  std::sort(axis.begin(), axis.end());
+  for (std::size_t i = 0; i + 1 < axis.size(); ++i) s.chain.push_back({axis[i].second, axis[i + 1].second});
+  return s;
+}
+
+double edge_sum(const Positions& V, const TetIndices& T, int a, int b) {
+  const DihedralAngles A = angles::dihedral_angles(V, T);
+  double sum = 0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int c = 0; c < 6; ++c) {
+      const int i = T(t, kEdgeVertices[c][0]), j = T(t, kEdgeVertices[c][1]);
+      if ((i == a && j == b) || (i == b && j == a)) sum += A(t, c);
+    }
+  return sum;
+}
+} // namespace
+
+TEST_CASE("singularity graph: an interior edge chain prescribed 3pi/2 or 5pi/2 reconstructs on a seam") {
+  // Around an interior edge of an immersion the angles sum to 2 pi, so a chain prescribed
+  // otherwise needs the tets to separate somewhere (Sec. 5.1: "each tetrahedron can be spatially
+  // disconnected from its neighbors"): a seam sheet ending on the chain. The chain is then
+  // prescribed through angles-edit prescribe --edges (apps::prescribe) like any edge sum.
+  for (const double turns : {0.75, 1.25}) {
+    const SlitBox box = slit_box(4, 3, 1.5);
+    REQUIRE(box.chain.size() == 3);
+    REQUIRE(angles::tet_quality(box.mesh.V, box.mesh.T).n_inverted == 0);
+    format::AngleField field = angles::angle_field_of(box.mesh);
+    std::vector<format::EdgeSum> chain;
+    for (const auto& [a, b] : box.chain) chain.push_back({a, b, turns * 2 * kPi});
+    const auto added = apps::prescribe(field, chain, {}, "chain.txt");
+    CHECK(added.edges_added == 3);
+    for (const auto& [a, b] : box.chain) CHECK(edge_sum(box.mesh.V, box.mesh.T, a, b) == doctest::Approx(2 * kPi));
+    flatten::Options fo;
+    fo.immersion = reconstruct::positions_for_flattening;
+    const auto fl = flatten::flatten(field, fo);
+    INFO("chain sum " << turns * 360 << " deg: " << fl.solver << ", max violation " << fl.violations.max_equality());
+    CHECK(fl.converged);
+    const auto rec = reconstruct::reconstruct(field);
+    CHECK(angles::tet_quality(rec.V, field.tets).n_inverted == 0);
+    CHECK(rec.report.max_angle_error_deg < 1e-3);
+    for (const auto& [a, b] : box.chain) CHECK(edge_sum(rec.V, field.tets, a, b) == doctest::Approx(turns * 2 * kPi).epsilon(1e-6));
+  }
+}
+
+TEST_CASE("polycube: genus-0 CAD blocks of ../shared/data (polycube test inputs of Protais et al.) become polycubes") {
+  const auto shared = test::shared_data();
+  if (!shared) {
+    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or missing");
+    return;
+  }
+  for (const char* name : {"pente_robustpolycube_862.mesh", "b0_robustpolycube_4k.mesh"}) {
+    const std::string path = *shared + "/tet/" + name;
+    if (!std::filesystem::exists(path)) {
+      MESSAGE("skipped: " << path << " is missing");
+      continue;
+    }
+    const TetMesh mesh = format::read_tet_mesh(path);
+    const Outcome o = polycube(angles::angle_field_of(mesh));
+    CHECK(o.prep.genus == 0);
+    CHECK(o.prep.n_invalid_patches == 0);
+    CHECK(o.prep.n_unresolved == 0);
+    check_cube(o, name);
+  }
+}
+
+#ifdef DIHEDRA_WITH_TETGEN
+TEST_CASE("polycube: the torus of ../shared/data (genus 1) is marked, reconstructed without inverted tets") {
+  const auto shared = test::shared_data();
+  if (!shared || !std::filesystem::exists(*shared + "/surface/torus_cinolib.obj")) {
+    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no surface/torus_cinolib.obj");
+    return;
+  }
+  const TetMesh mesh = angles::tetrahedralize(format::read_surface(*shared + "/surface/torus_cinolib.obj"));
+  const Outcome o = polycube(angles::angle_field_of(mesh));
+  INFO("torus: tets " << o.n_tets << ", patches " << o.prep.n_patches << ", inverted " << o.inverted << ", normal deviation max "
+                      << o.deviation.max_deg << " deg, flat vs reconstructed " << o.max_angle_diff_deg << " deg");
+  CHECK(o.prep.genus == 1);
+  CHECK_FALSE(o.prep.injectivity_guaranteed);
+  CHECK(o.converged);
+  CHECK(o.inverted == 0);
+  // The paper: 0.4 deg between flattened and reconstructed angles (Sec. 6 inset).
+  CHECK(o.max_angle_diff_deg < 1.0);
+  CHECK(o.deviation.max_deg < 1.0);
+}
+#endif
+
+TEST_CASE("polycube pipeline as a user runs it: mesh2angles --labels | angles-edit polycube | angles-flatten | angles2mesh") {
+  if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
+    MESSAGE("skipped: the tools are not built");
+    return;
+  }
+  const std::string dir = test::temp_dir(), sphere = test::source_dir() + "/data/sphere.off";
+  // Bare labels, one per surface triangle: its nearest axis.
+  const TriangleMesh surface = format::read_surface(sphere);
+  std::string text = "# nearest axis of each triangle of data/sphere.off\n";
+  for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
+    const Eigen::Vector3d c = (surface.V.row(surface.F(f, 0)) + surface.V.row(surface.F(f, 1)) + surface.V.row(surface.F(f, 2))).transpose();
+    Eigen::Index axis = 0;
+    c.cwiseAbs().maxCoeff(&axis);
+    text += std::string(apps::axis_label_name(static_cast<int>(2 * axis + (c[axis] < 0 ? 1 : 0)))) + "\n";
+  }
+  test::spit(dir + "/sphere.labels", text);
+  const std::string cmd = test::tool("mesh2angles") + " -q " + sphere + " --labels " + dir + "/sphere.labels | " +
+                          test::tool("angles-edit") + " -q polycube --write-labels " + dir + "/used.labels --stats " + dir +
+                          "/edit.json | " + test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q --stats " +
+                          dir + "/rec.json -o " + dir + "/cube.mesh";
+  std::string log;
+  REQUIRE(test::run_command("bash -o pipefail -c '" + cmd + "'", &log) == 0);
+  const std::string edit = test::slurp(dir + "/edit.json"), rec = test::slurp(dir + "/rec.json");
+  CHECK(edit.find("\"source\": \"field\"") != std::string::npos);
+  CHECK(edit.find("guaranteed when flattening converges") != std::string::npos);
+  CHECK(rec.find("\"inverted\": 0") != std::string::npos);
+  const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
+  CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
+  const auto used = apps::labels_for_boundary(apps::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
+  CHECK(used.size() == static_cast<std::size_t>(surface.F.rows()));
+  CHECK(apps::normal_deviation(cube.V, cube.T, used).max_deg < 1.0);
+  // A bad side file: one line naming the file, exit 2, nothing written.
+  test::spit(dir + "/bad.labels", "+X\n+Q\n");
+  REQUIRE(test::run_command(test::tool("mesh2angles") + " " + sphere + " --labels " + dir + "/bad.labels -o " + dir + "/bad.daf", &log) == 2);
+  CHECK(log.find("bad.labels: line 2: unknown label '+Q'") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/bad.daf"));
+}
