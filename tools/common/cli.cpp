@@ -62,10 +62,7 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) 
     return fail(usage, std::string(e.what()) + " (see --help)");
   }
   try {
-    OutputBatch outputs;  // every file of the run appears only when the whole body succeeded
-    const int code = body();
-    outputs.commit();
-    return code;
+    return body();
   } catch (const FormatError& e) {
     return fail(usage, e.what());
   } catch (const Error& e) {
