@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
@@ -141,5 +143,35 @@ int run_command(const std::string& command, std::string* output) {
   if (output) *output = text;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+
+int run_command(const std::string& command, std::string& out, std::string& err) {
+  const std::string dir = temp_dir();
+  const std::string out_path = dir + "/stdout", err_path = dir + "/stderr";
+  const std::string line = "( " + command + " ) >" + out_path + " 2>" + err_path + " </dev/null";
+  const int status = std::system(line.c_str());
+  out = slurp(out_path);
+  err = slurp(err_path);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  if (status == -1) return -1;
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string tool(const std::string& name) { return tool_dir() + "/" + name; }
+
+std::string source_dir() {
+  const char* env = std::getenv("DIHEDRA_SOURCE");
+  return env && *env ? env : ".";
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void spit(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
 } // namespace dihedra::test

@@ -33,5 +33,16 @@ TetMesh random_tet(unsigned seed);
 
 /// Run a shell command, return its exit code; stdout/stderr captured to `output` if given.
 int run_command(const std::string& command, std::string* output = nullptr);
+/// Run a shell command with stdout and stderr captured apart. Returns the exit code, or
+/// 128 + N when the command (the shell) was killed by signal N.
+int run_command(const std::string& command, std::string& out, std::string& err);
+
+/// Path of a built executable: tool_dir() / name.
+std::string tool(const std::string& name);
+/// $DIHEDRA_SOURCE (set by dihedra_add_test): the source tree.
+std::string source_dir();
+/// Whole file contents ("" when it cannot be read), and a file written with `text`.
+std::string slurp(const std::string& path);
+void spit(const std::string& path, const std::string& text);
 
 } // namespace dihedra::test
