@@ -6,6 +6,8 @@
 // Usage: flatten_scaling [TETS ...]   (target sizes; default 5000 20000 40000 100000 364000)
 //        flatten_scaling --lbfgs ...   (the paper's solver instead)
 //        flatten_scaling --history ... (also each run's notes and per-iteration time and violation)
+#include "test_support.hpp"
+
 #include <dihedra/angles/summary.hpp>
 #include <dihedra/angles/tetrahedralize.hpp>
 #include <dihedra/apps/edit.hpp>
@@ -24,46 +26,13 @@
 
 namespace {
 
-/// Unit icosphere with `levels` subdivisions (20 * 4^levels triangles).
-dihedra::TriangleMesh icosphere(int levels) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  std::vector<Eigen::Vector3d> V{{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<Eigen::Vector3i> F{{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
-  for (auto& v : V) v.normalize();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    const auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      const auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      V.push_back((V[a] + V[b]).normalized());
-      return mid[key] = static_cast<int>(V.size()) - 1;
-    };
-    std::vector<Eigen::Vector3i> next;
-    for (const auto& f : F) {
-      const int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
-      next.insert(next.end(), {{f[0], a, c}, {f[1], b, a}, {f[2], c, b}, {a, b, c}});
-    }
-    F = next;
-  }
-  dihedra::TriangleMesh m;
-  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-  m.F.resize(static_cast<Eigen::Index>(F.size()), 3);
-  for (std::size_t i = 0; i < V.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = V[i].transpose();
-  for (std::size_t i = 0; i < F.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = F[i].transpose();
-  return m;
-}
-
 /// A TetGen ball of about `target` tets.
 dihedra::TetMesh ball(long target) {
   dihedra::angles::TetrahedralizeOptions o;
   o.min_dihedral_deg = 12;
   o.max_volume = 4.18879 / target * 2.0;  // ball volume / count; TetGen's quality refinement adds about as many
   const int levels = std::clamp(static_cast<int>(std::lround(std::log(std::pow(target, 2.0 / 3) / 8) / std::log(4.0))), 1, 6);
-  return dihedra::angles::tetrahedralize(icosphere(levels), o);
+  return dihedra::angles::tetrahedralize(dihedra::test::icosphere(levels), o);
 }
 
 struct Row {

@@ -77,8 +77,9 @@ private:
       const Kind kind = kind_of(tag);
       const std::uint64_t size = get_u64(b_ + pos_ + kOffPayloadSize);
       const std::uint32_t stored = get_u32(b_ + pos_ + kOffCrc);
-      if (n_ - pos_ - kChunkHeaderSize < size + pad_of(size)) {
-        problem(fmt::format("truncated: chunk {} claims {} payload bytes, {} left", tag, size, n_ - pos_ - kChunkHeaderSize));
+      const std::uint64_t left = n_ - pos_ - kChunkHeaderSize;
+      if (size > left || left - size < pad_of(size)) {  // not size + pad > left: a size near 2^64 wraps
+        problem(fmt::format("truncated: chunk {} claims {} payload bytes, {} left", tag, size, left));
         return false;
       }
       const std::uint32_t computed = chunk_crc(tag, size, b_ + pos_ + kChunkHeaderSize);

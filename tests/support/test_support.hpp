@@ -45,4 +45,7 @@ std::string source_dir();
 std::string slurp(const std::string& path);
 void spit(const std::string& path, const std::string& text);
 
+/// Unit icosphere with `levels` subdivisions (20 * 4^levels triangles, outward).
+TriangleMesh icosphere(int levels);
+
 } // namespace dihedra::test

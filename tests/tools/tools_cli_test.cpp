@@ -12,17 +12,12 @@
 
 namespace fs = std::filesystem;
 using dihedra::test::run_command;
+using dihedra::test::slurp;
+using dihedra::test::spit;
+using dihedra::test::tool;
 
 namespace {
-std::string tool(const std::string& name) { return dihedra::test::tool_dir() + "/" + name; }
-std::string sphere() { return std::string(std::getenv("DIHEDRA_SOURCE")) + "/data/sphere.off"; }
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-void spit(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+std::string sphere() { return dihedra::test::source_dir() + "/data/sphere.off"; }
 bool contains(const std::string& hay, const std::string& needle) { return hay.find(needle) != std::string::npos; }
 
 // A valid field of the bundled sphere, made once.

@@ -80,3 +80,50 @@ TEST_CASE("file io: devices are written in place and a full disk fails on commit
     CHECK(fs::is_character_file("/dev/full"));
   }
 }
+
+TEST_CASE("file io: a batch moves its outputs into place together, or none of them") {
+  const std::string dir = test::temp_dir();
+  const std::string a = dir + "/a.txt", b = dir + "/b.txt";
+  { std::ofstream(a) << "old a"; }
+  {
+    OutputBatch batch;
+    OutputFile first(a, false), second(b, false);
+    first.stream() << "new a";
+    first.commit();
+    CHECK(slurp(a) == "old a");  // held by the batch
+    second.stream() << "new b";
+    second.commit();
+    CHECK_FALSE(fs::exists(b));
+    batch.commit();
+  }
+  CHECK(slurp(a) == "new a");
+  CHECK(slurp(b) == "new b");
+  CHECK(files_in(dir) == 2);
+  {
+    // The second output fails (a full disk): the first, already committed, must not appear.
+    OutputBatch batch;
+    OutputFile first(a, false);
+    first.stream() << "newer a";
+    first.commit();
+    if (fs::exists("/dev/full")) {
+      OutputFile full("/dev/full", true);
+      full.stream() << std::string(1 << 16, 'x');
+      CHECK_THROWS_AS(full.commit(), IoError);
+    }
+    // destroyed without commit
+  }
+  CHECK(slurp(a) == "new a");
+  CHECK(files_in(dir) == 2);  // no temporary left behind
+  // The same path twice in one batch: the later content wins, nothing left over.
+  {
+    OutputBatch batch;
+    for (const char* text : {"one", "two"}) {
+      OutputFile out(b, false);
+      out.stream() << text;
+      out.commit();
+    }
+    batch.commit();
+  }
+  CHECK(slurp(b) == "two");
+  CHECK(files_in(dir) == 2);
+}

@@ -54,6 +54,20 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) 
   std::signal(SIGPIPE, SIG_IGN);  // a closed pipe becomes a write error, reported once
   app.add_flag("-q,--quiet", g_quiet, "print only errors and warnings on stderr");
   app.add_flag("-v,--verbose", g_verbose, "print more detail on stderr");
+  // A misspelt subcommand: CLI11 would only say that one is required.
+  if (const auto subs = app.get_subcommands([](CLI::App*) { return true; }); !subs.empty()) {
+    for (int i = 1; i < argc; ++i) {
+      if (argv[i][0] == '-') continue;
+      std::string names;
+      bool known = false;
+      for (const CLI::App* sub : subs) {
+        known = known || sub->check_name(argv[i]);
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      }
+      if (!known) return fail(usage, fmt::format("unknown subcommand '{}' (one of {}; see --help)", argv[i], names));
+      break;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -62,7 +76,10 @@ int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body) 
     return fail(usage, std::string(e.what()) + " (see --help)");
   }
   try {
-    return body();
+    OutputBatch outputs;  // every file of the run appears only when the whole body succeeded
+    const int code = body();
+    outputs.commit();
+    return code;
   } catch (const FormatError& e) {
     return fail(usage, e.what());
   } catch (const Error& e) {

@@ -250,6 +250,22 @@ PrescribeReport prescribe(format::AngleField& field, const std::vector<format::E
       ++rep.corners_added;
     }
   }
+  // The corners of one triangle sum to pi: three prescribed corners must, two must stay below.
+  std::map<std::array<int, 3>, std::pair<int, double>> per_triangle;
+  for (const auto& c : field.corner_angles) {
+    std::array<int, 3> tri{c.a, c.b, c.c};
+    std::sort(tri.begin(), tri.end());
+    auto& [count, sum] = per_triangle[tri];
+    ++count;
+    sum += c.value;
+  }
+  for (const auto& [tri, entry] : per_triangle) {
+    const auto [count, sum] = entry;
+    if ((count >= 3 && std::abs(sum - std::numbers::pi) > 1e-9 * std::numbers::pi) || (count == 2 && sum >= std::numbers::pi))
+      throw InvalidInput(fmt::format("{}: the {} corner angles prescribed in triangle ({}, {}, {}) sum to {:.9g}, but a "
+                                     "triangle's corners sum to pi: contradictory prescriptions",
+                                     source, count, tri[0], tri[1], tri[2], sum));
+  }
   return rep;
 }
 

@@ -8,15 +8,49 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <stdexcept>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <vector>
 
 namespace dihedra {
 
 namespace {
 bool names_std_stream(const std::string& path) { return path.empty() || path == "-"; }
 std::string os_reason() { return std::strerror(errno); }
+
+struct Held { std::string temp, path, name; };
+/// The files of the active OutputBatch, written and closed, not yet renamed (nullptr: no batch).
+std::vector<Held>* g_batch = nullptr;
+int g_temp_counter = 0;
 } // namespace
+
+OutputBatch::OutputBatch() {
+  if (g_batch) throw std::logic_error("OutputBatch: one batch at a time");
+  g_batch = new std::vector<Held>();
+}
+
+OutputBatch::~OutputBatch() {
+  if (!g_batch) return;
+  for (const Held& h : *g_batch) std::remove(h.temp.c_str());
+  delete g_batch;
+  g_batch = nullptr;
+}
+
+void OutputBatch::commit() {
+  std::vector<Held>* held = g_batch;
+  g_batch = nullptr;
+  std::unique_ptr<std::vector<Held>> owner(held);
+  for (size_t i = 0; i < held->size(); ++i) {
+    const Held& h = (*held)[i];
+    if (std::rename(h.temp.c_str(), h.path.c_str()) != 0) {
+      const std::string reason = os_reason();
+      for (size_t j = i; j < held->size(); ++j) std::remove((*held)[j].temp.c_str());
+      throw IoError(h.name + ": cannot move the finished file into place: " + reason);
+    }
+  }
+}
 
 InputFile::InputFile(const std::string& path) {
   if (names_std_stream(path)) {
@@ -47,7 +81,7 @@ OutputFile::OutputFile(const std::string& path, bool binary) {
   // renaming a temporary onto them would replace the device node with a regular file.
   struct stat info {};
   const bool special = ::stat(path.c_str(), &info) == 0 && !S_ISREG(info.st_mode);
-  temp_path_ = special ? path : path + ".tmp." + std::to_string(getpid());
+  temp_path_ = special ? path : path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(g_temp_counter++);
   auto file = std::make_unique<std::ofstream>(temp_path_, std::ios::binary | std::ios::trunc);
   if (!*file) throw IoError(path + ": cannot open for writing: " + os_reason());
   owned_ = std::move(file);
@@ -70,6 +104,11 @@ void OutputFile::commit() {
     auto* file = static_cast<std::ofstream*>(owned_.get());
     file->close();
     if (file->fail()) throw IoError(name_ + ": write failed: " + os_reason());
+    if (temp_path_ != path_ && g_batch) {
+      g_batch->push_back({temp_path_, path_, name_});  // renamed (or removed) by the batch
+      committed_ = true;
+      return;
+    }
     if (temp_path_ != path_ && std::rename(temp_path_.c_str(), path_.c_str()) != 0)
       throw IoError(name_ + ": cannot move the finished file into place: " + os_reason());
   }

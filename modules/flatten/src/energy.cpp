@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "energy.hpp"
 
+#include <dihedra/core/errors.hpp>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -71,6 +73,9 @@ double AngleEnergy::value(const DihedralAngles& theta) {
 }
 
 void AngleEnergy::gradient(Eigen::VectorXd& g) {
+  // value() leaves the residuals unset outside the domain; a gradient there has no meaning.
+  if (!(theta_.minCoeff() > 0 && theta_.maxCoeff() < std::numbers::pi))
+    throw SolverError("flatten: gradient asked at angles outside (0, pi)");
   problem_.constraints().jacobian(theta_, Jc_, Jd_);
   if (cols_c_.start.empty()) {
     cols_c_.build(Jc_);

@@ -10,6 +10,7 @@
 #include "spaces.hpp"
 
 #include <dihedra/core/errors.hpp>
+#include <numbers>
 
 #include <fmt/core.h>
 
@@ -276,7 +277,10 @@ Report flatten(format::AngleField& field, const Options& o) {
   Report report;
   report.theta_bound = problem.theta_bound();
   report.notes.push_back(fmt::format("set-up (topology, constraints): {:.2f} s", rec.seconds()));
-  DihedralAngles theta = input;
+  // The angle-space energy is defined for angles in (0, pi) only (corner cosines divide by sines):
+  // a field may hold angles of exactly 0 or pi (flat tets), so the iterations start just inside.
+  constexpr double kInside = 1e-6;
+  DihedralAngles theta = input.cwiseMax(kInside).cwiseMin(std::numbers::pi - kInside);
   Outcome outcome;
   if (o.solver == Solver::lbfgs) {
     report.solver = "lbfgs";

@@ -24,8 +24,9 @@ private:
   std::unique_ptr<std::istream> owned_;
 };
 
-/// An output written to `path + ".tmp.<pid>"` and renamed onto `path` by commit(); if the
-/// object dies without commit() the temporary is removed, so no partial file is ever left.
+/// An output written to `path + ".tmp.<pid>.<n>"` and renamed onto `path` by commit() (or by the
+/// active OutputBatch); if the object dies without commit() the temporary is removed, so no
+/// partial file is ever left.
 /// "-" or "" is standard output (committed by flushing); `binary` outputs refuse a terminal.
 class OutputFile {
 public:
@@ -42,6 +43,22 @@ private:
   std::string name_, path_, temp_path_;
   bool is_stdout_ = false, committed_ = false;
   std::unique_ptr<std::ostream> owned_;
+};
+
+/// The outputs of one run, moved into place together. While a batch is alive, OutputFile::commit()
+/// writes, flushes and checks its temporary file but leaves the rename to the batch: commit()
+/// renames them all; a batch destroyed without commit() (an error on the way) removes them, so
+/// a run that fails half way leaves none of its files, old outputs untouched. Standard output
+/// and devices are written in place and cannot be held back. One batch at a time (cli::run
+/// opens one around every tool's body).
+class OutputBatch {
+public:
+  OutputBatch();
+  ~OutputBatch();
+  OutputBatch(const OutputBatch&) = delete;
+  OutputBatch& operator=(const OutputBatch&) = delete;
+  /// Rename every held file into place, in the order they were committed. Throws IoError.
+  void commit();
 };
 
 /// Lower-case file extension with its dot (".mesh"), or "" if none.
