@@ -6,6 +6,7 @@
 // Usage: flatten_scaling [TETS ...]   (target sizes; default 5000 20000 40000 100000 364000)
 //        flatten_scaling --lbfgs ...   (the paper's solver instead)
 //        flatten_scaling --history ... (also each run's notes and per-iteration time and violation)
+#include "child_process.hpp"
 #include "test_support.hpp"
 
 #include <dihedra/angles/summary.hpp>
@@ -20,7 +21,6 @@
 #include <cstring>
 #include <map>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -67,25 +67,6 @@ Row run(long target, bool lbfgs) {
   return row;
 }
 
-bool run_isolated(long target, bool lbfgs, Row& row) {
-  int fd[2];
-  if (pipe(fd) != 0) return false;
-  std::fflush(stdout);  // the child must not print the parent's buffered lines again
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
-    const Row r = run(target, lbfgs);
-    const ssize_t w = write(fd[1], &r, sizeof r);
-    _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
-  }
-  close(fd[1]);
-  const ssize_t got = read(fd[0], &row, sizeof row);
-  close(fd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return got == static_cast<ssize_t>(sizeof row) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-}
-
 } // namespace
 
 int main(int argc, char** argv) {
@@ -102,7 +83,7 @@ int main(int argc, char** argv) {
   std::vector<double> lx, ly;
   for (const long n : sizes) {
     Row r;
-    if (!run_isolated(n, lbfgs, r)) {
+    if (!dihedra::test::run_in_child([&] { return run(n, lbfgs); }, r)) {
       fmt::print("{:>8} failed\n", n);
       continue;
     }

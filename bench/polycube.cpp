@@ -7,6 +7,7 @@
 // max |flattened - reconstructed| angle. Each run is a child process stopped after --timeout
 // seconds. The sphere rows end with the log-log slope of total time against tets.
 // Usage: polycube [--timeout S] [--no-dataset] [--no-spheres] [--sphere TETS ...]
+#include "child_process.hpp"
 #include "test_support.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
@@ -103,30 +104,22 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   return r;
 }
 
+/// One surface (or a sphere of `target` tets) in a child process, stopped after `timeout` s.
 bool run_isolated(const std::string& path, long target, int timeout, Row& row) {
-  int fd[2];
-  if (pipe(fd) != 0) return false;
-  std::fflush(stdout);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
-    alarm(static_cast<unsigned>(timeout));
-    Row r;
-    try {
-      r = run(path, target, timeout - 15.0);
-    } catch (const std::exception& e) {
-      std::snprintf(r.error, sizeof r.error, "%s", e.what());
-    }
-    const ssize_t w = write(fd[1], &r, sizeof r);
-    _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
-  }
-  close(fd[1]);
-  const ssize_t got = read(fd[0], &row, sizeof row);
-  close(fd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM) std::snprintf(row.error, sizeof row.error, "timeout after %d s", timeout);
-  return got == static_cast<ssize_t>(sizeof row) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  bool timed_out = false;
+  const bool ok = dihedra::test::run_in_child(
+      [&] {
+        Row r;
+        try {
+          r = run(path, target, timeout - 15.0);
+        } catch (const std::exception& e) {
+          std::snprintf(r.error, sizeof r.error, "%s", e.what());
+        }
+        return r;
+      },
+      row, static_cast<unsigned>(timeout), &timed_out);
+  if (timed_out) std::snprintf(row.error, sizeof row.error, "timeout after %d s", timeout);
+  return ok;
 }
 
 void header() {

@@ -3,6 +3,7 @@
 // several resolutions, with the log-log slope. Each resolution runs in a child process so its
 // peak resident memory (getrusage) is its own.
 // Usage: reconstruct_scaling [n ...]   (ball resolution; 6 n^3 tets; default 10 16 22 28 37)
+#include "child_process.hpp"
 #include "test_support.hpp"
 
 #include <dihedra/angles/summary.hpp>
@@ -13,7 +14,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -44,24 +44,6 @@ Row run(int n) {
           usage.ru_maxrss};
 }
 
-// Run `n` in a child, read its Row back through a pipe.
-bool run_isolated(int n, Row& row) {
-  int fd[2];
-  if (pipe(fd) != 0) return false;
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
-    const Row r = run(n);
-    const ssize_t w = write(fd[1], &r, sizeof r);
-    _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
-  }
-  close(fd[1]);
-  const ssize_t got = read(fd[0], &row, sizeof row);
-  close(fd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return got == static_cast<ssize_t>(sizeof row) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-}
 } // namespace
 
 int main(int argc, char** argv) {
@@ -75,7 +57,7 @@ int main(int argc, char** argv) {
   std::vector<double> lx, ly;
   for (int n : sizes) {
     Row r;
-    if (!run_isolated(n, r)) {
+    if (!dihedra::test::run_in_child([&] { return run(n); }, r)) {
       fmt::print(stderr, "reconstruct_scaling: run n={} failed\n", n);
       return 1;
     }
