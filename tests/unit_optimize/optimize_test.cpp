@@ -3,7 +3,9 @@
 // angles-flatten | angles2mesh on tangled meshes of genus 0 and 1. The result must have zero
 // inverted tets, the input's tets, and every boundary vertex exactly where it was.
 #include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/constraints.hpp>
 #include <dihedra/angles/summary.hpp>
+#include <dihedra/angles/topology.hpp>
 #include <dihedra/apps/generate.hpp>
 #include <dihedra/apps/optimize.hpp>
 #include <dihedra/core/errors.hpp>
@@ -108,4 +110,89 @@ TEST_CASE("optimize: a tangled ring of genus 1 comes back untangled with its bou
   const TetMesh ring = ring_mesh(6);
   CHECK(angles::tet_quality(ring.V, ring.T).n_inverted == 0);
   check_untangled(ring, "ring_mesh(6)");
+}
+
+namespace {
+/// Six tets around the edge (0, 1) from (0,0,0) to (0,0,1), each turning 120 degrees: a ball
+/// whose boundary winds twice around that interior edge (ring vertices k and k + 3 coincide).
+/// Every vertex is on the boundary, so every tet is fixed.
+TetMesh double_wound_fan() {
+  TetMesh m;
+  m.V.resize(8, 3);
+  m.V.row(0) << 0, 0, 0;
+  m.V.row(1) << 0, 0, 1;
+  for (int k = 0; k < 6; ++k) {
+    const double phi = 2 * std::numbers::pi / 3 * k;
+    m.V.row(2 + k) << std::cos(phi), std::sin(phi), 0.5;
+  }
+  m.T.resize(6, 4);
+  for (int k = 0; k < 6; ++k) m.T.row(k) << 0, 1, 2 + k, 2 + (k + 1) % 6;
+  orient_majority_positive(m.V, m.T);
+  return m;
+}
+} // namespace
+
+TEST_CASE("optimize: a fixed boundary that winds twice around an edge gets a sum of 4 pi, and no tet inverts") {
+  const TetMesh fan = double_wound_fan();
+  REQUIRE(angles::tet_quality(fan.V, fan.T).n_inverted == 0);
+  auto field = angles::angle_field_of(fan);
+  const auto report = apps::prepare_optimization(field);
+  CHECK(report.n_fixed_tets == 6);
+  CHECK(report.n_wound_edges == 1);
+  bool found = false;
+  for (const auto& e : field.edge_sums)
+    if (e.a == 0 && e.b == 1) {
+      found = true;
+      CHECK(e.value == doctest::Approx(4 * std::numbers::pi).epsilon(1e-12));
+    }
+  CHECK(found);
+  // The fixed tets aim at their own shape, and flattening keeps it.
+  const DihedralAngles source = angles::dihedral_angles(fan.V, fan.T);
+  CHECK((field.angles - source).cwiseAbs().maxCoeff() < 1e-12);
+  flatten::Options o;
+  o.immersion = reconstruct::positions_for_flattening;
+  const auto r = flatten::flatten(field, o);
+  CHECK(r.converged);
+  CHECK((field.angles - source).cwiseAbs().maxCoeff() < 1e-6);
+  const auto rec = reconstruct::reconstruct(field);
+  CHECK(angles::tet_quality(rec.V, fan.T).n_inverted == 0);
+  CHECK(rec.V == fan.V);
+}
+
+TEST_CASE("optimize: a tet with four boundary vertices keeps its shape and is exempt from theta_b") {
+  // One thin tet (a 3 degree dihedral angle) whose four vertices are all on the boundary: with
+  // its angles under the bound, the field is still feasible, and theta_b stays at 0.2 rad.
+  TetMesh sliver;
+  sliver.V.resize(4, 3);
+  sliver.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.3, 0.3, 0.02;
+  sliver.T.resize(1, 4);
+  sliver.T << 0, 1, 2, 3;
+  orient_majority_positive(sliver.V, sliver.T);
+  auto field = angles::angle_field_of(sliver);
+  const auto report = apps::prepare_optimization(field);
+  CHECK(report.n_fixed_tets == 1);
+  CHECK(report.theta_bound == doctest::Approx(0.2));
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  const auto p = angles::prescriptions_of(field, topo);
+  REQUIRE(p.unbounded_tets == std::vector<int>{0});
+  const angles::ConstraintSet set(topo, p);
+  Eigen::VectorXd c, d;
+  set.evaluate(field.angles, c, d);
+  const auto [first, count] = set.rows_of(angles::Family::bounds);
+  REQUIRE(count == 12);
+  for (int k = 0; k < 6; ++k) {
+    CHECK(d[first + 2 * k] == doctest::Approx(field.angles(0, k)));
+    CHECK(d[first + 2 * k + 1] == doctest::Approx(std::numbers::pi - field.angles(0, k)));
+  }
+  CHECK(angles::tet_quality(reconstruct::reconstruct(field).V, sliver.T).n_inverted == 0);
+}
+
+TEST_CASE("optimize: an inverted tet with four boundary vertices cannot be untangled and is refused") {
+  TetMesh tet;
+  tet.V.resize(4, 3);
+  tet.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  tet.T.resize(1, 4);
+  tet.T << 0, 2, 1, 3;  // negative volume
+  auto field = angles::angle_field_of(tet);
+  CHECK_THROWS_WITH_AS((void)apps::prepare_optimization(field), doctest::Contains("inverted or flat"), InvalidInput);
 }

@@ -172,6 +172,12 @@ int main(int argc, char** argv) {
         const auto r = dihedra::apps::prepare_optimization(f);
         cli::note("optimize: {} boundary edge sums, {} boundary corners prescribed, {} boundary vertices fixed, theta_b {:.4f} rad",
                   r.n_boundary_edges, r.n_boundary_corners, r.n_fixed_vertices, r.theta_bound);
+        if (r.n_fixed_tets > 0)
+          cli::note("optimize: {} tets have four fixed vertices: their shape is kept ({} more corners prescribed, no theta_b)",
+                    r.n_fixed_tets, r.n_fixed_tet_corners);
+        if (r.n_wound_edges > 0)
+          cli::warn("optimize: around {} edges the fixed tets turn more than once: the result winds twice there "
+                    "(no inverted tet, but not injective)", r.n_wound_edges);
       });
     if (*interpolate) return ::interpolate(interp, io.out, argc, argv);
     if (*polycube) return ::polycube(io, labels_path, write_labels_path, stats_path, pc, argc, argv);

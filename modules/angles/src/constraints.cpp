@@ -97,6 +97,8 @@ void check_prescriptions(const Topology& topo, const Prescriptions& p) {
   }
   if (!(p.theta_bound < kPi / 2))
     throw InvalidInput("angle bound theta_b = " + std::to_string(p.theta_bound) + " leaves no room: it must be below pi / 2");
+  for (const int t : p.unbounded_tets)
+    if (t < 0 || t >= topo.n_tets) throw InvalidInput("unbounded tet " + std::to_string(t) + " is not a tet of the mesh");
 }
 
 /// The corner at global vertex a of triangle (a, b, c) as (tet, local face, local vertex): the
@@ -156,6 +158,7 @@ struct ConstraintSet::Impl {
   std::array<int, kFamilyCount> first{}, count{};
   int n_eq = 0, n_ineq = 0;
   double theta_b = 0;
+  std::vector<char> unbounded;  ///< per tet: the bound does not apply (Prescriptions::unbounded_tets)
   std::vector<std::array<int, 2>> facet_corners;  ///< per facet row: 12 t + corner index, for tet[0] and tet[1]
   std::vector<int> facet_code;                    ///< per 12 t + corner index, see facet_code_of()
   std::vector<CornerPrescription> corners;
@@ -269,6 +272,8 @@ ConstraintSet::ConstraintSet(const Topology& topology, const Prescriptions& pres
   auto impl = std::make_shared<Impl>();
   impl->n_tets = topology.n_tets;
   impl->theta_b = prescriptions.theta_bound;
+  impl->unbounded.assign(static_cast<size_t>(topology.n_tets), 0);
+  for (const int t : prescriptions.unbounded_tets) impl->unbounded[static_cast<size_t>(t)] = 1;
   impl->build_equalities(topology, prescriptions);
   impl->build_inequalities();
   impl->cosines.resize(static_cast<size_t>(12) * static_cast<size_t>(topology.n_tets));
@@ -322,11 +327,13 @@ void ConstraintSet::evaluate(const DihedralAngles& theta, Eigen::VectorXd& c, Ei
       c[det0 + t] = detail::gram_det(trig, C);
       for (int k = 0; k < 6; ++k) d[cof0 + 6 * t + k] = C[static_cast<size_t>(k)];
       for (int v = 0; v < 4; ++v) d[vs0 + 4 * t + v] = detail::solid_angle(th, v);
-      if (bounds)
+      if (bounds) {
+        const double theta_b = m.unbounded[static_cast<size_t>(t)] ? 0.0 : m.theta_b;
         for (int k = 0; k < 6; ++k) {
-          d[bound0 + 2 * (6 * t + k)] = th[k] - m.theta_b;
-          d[bound0 + 2 * (6 * t + k) + 1] = kPi - m.theta_b - th[k];
+          d[bound0 + 2 * (6 * t + k)] = th[k] - theta_b;
+          d[bound0 + 2 * (6 * t + k) + 1] = kPi - theta_b - th[k];
         }
+      }
       for (int q = 0; q < 12; ++q) {
         const auto fv = detail::corner_of_index(q);
         cosines[12 * static_cast<std::ptrdiff_t>(t) + q] = detail::corner_cosine(detail::corner_input(trig, fv[0], fv[1]));
@@ -429,12 +436,29 @@ Violations violations(const ConstraintSet& set, const DihedralAngles& theta) {
   return v;
 }
 
+namespace {
+/// Tets whose four vertices are all FIXV vertices, in id order.
+std::vector<int> fully_fixed_tets(const format::AngleField& field) {
+  std::vector<char> fixed(static_cast<size_t>(field.n_vertices), 0);
+  for (const format::FixedVertex& f : field.fixed_vertices)
+    if (f.vertex >= 0 && static_cast<std::uint64_t>(f.vertex) < field.n_vertices) fixed[static_cast<size_t>(f.vertex)] = 1;
+  std::vector<int> tets;
+  for (Eigen::Index t = 0; t < field.tets.rows(); ++t) {
+    bool all = true;
+    for (int k = 0; k < 4; ++k) all = all && fixed[static_cast<size_t>(field.tets(t, k))];
+    if (all) tets.push_back(static_cast<int>(t));
+  }
+  return tets;
+}
+} // namespace
+
 Prescriptions prescriptions_of(const format::AngleField& field, const Topology& topology) {
   if (field.tets.rows() != topology.n_tets || field.tets != topology.tets)
     throw InvalidInput("angle field and topology describe different tets (" + std::to_string(field.tets.rows()) + " vs " +
                        std::to_string(topology.n_tets) + ")");
   Prescriptions p;
   p.theta_bound = field.theta_bound.value_or(0.0);
+  p.unbounded_tets = fully_fixed_tets(field);
   for (const format::EdgeSum& s : field.edge_sums) {
     const int e = topology.find_edge(s.a, s.b);
     const std::string name = detail::tuple_text({s.a, s.b});

@@ -37,6 +37,10 @@ struct Prescriptions {
   std::vector<std::pair<int, double>> edge_sums;  ///< (edge id, target sum); overrides 2 pi on interior edges
   std::vector<CornerPrescription> corners;
   double theta_bound = 0;                         ///< <= 0: no bound inequalities
+  /// Tets the bound does not hold for (sorted ids): their rows stay, with theta_b 0. A tet whose
+  /// four vertices are fixed (FIXV) keeps the shape they give it, however thin (Sec. 5.4 with a
+  /// given boundary), so theta_b only governs the tets that can still move.
+  std::vector<int> unbounded_tets;
 };
 
 /// Convert the prescriptions a field carries (global vertex ids) to topology terms.
@@ -57,7 +61,8 @@ using SparseRowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 ///   corner (in Prescriptions::corners order: cos phi_c - cos(value)).
 /// - d: cell_cofactor (row 6 t + column, C_ij for kFacePair[column]), cell_vertex_sum
 ///   (row 4 t + v, the solid angle at local vertex v), bounds (when theta_bound > 0: rows
-///   2 a and 2 a + 1 for angle a = 6 t + column: theta - theta_b and pi - theta_b - theta).
+///   2 a and 2 a + 1 for angle a = 6 t + column: theta - theta_b and pi - theta_b - theta,
+///   with theta_b 0 for the unbounded tets).
 /// Within a Jacobian row, column indices are sorted. evaluate and jacobian are OpenMP
 /// parallel, allocation-free after the first call, and give bitwise the same result for any
 /// thread count. evaluate uses a per-set scratch buffer (the corner cosines), so concurrent
