@@ -3,8 +3,9 @@
 // (Sec. 5.4) of tangled meshes, and TetGen's own optimizer side by side on the same inputs.
 // Inputs: every valid mesh of ../shared/data/tet with its interior vertices moved at random
 // (apps::tangled, seed 1) until >= 10% of the tets are inverted, plus ../shared/data/tangled.
-// Per input: inverted tets before / after, min / max dihedral angle before / after, the
-// largest boundary displacement, the time. TetGen: `tetgen -rYO9/3` (reconstruct the given
+// Per input: inverted tets before / after, min / max dihedral angle before / after (and after,
+// over the tets with a vertex off the boundary: the ones optimization moves), the largest
+// boundary displacement, the time. TetGen: `tetgen -rYO9/3` (reconstruct the given
 // mesh, keep the boundary, flips + smoothing, no vertex insertion); its output is checked
 // against the input's orientation (TetGen reorders the vertices of a tet it finds inverted,
 // which leaves the tangle in place with an inconsistent orientation).
@@ -52,8 +53,26 @@ Quality quality_of(const Positions& V, const TetIndices& T) {
 
 std::string cell(const Quality& q) { return fmt::format("{:6d} {:6.2f} {:6.1f}", q.inverted, q.min_deg, q.max_deg); }
 
+/// Dihedral range over the tets with at least one vertex off the boundary: the ones optimization
+/// moves (a tet with four boundary vertices keeps its shape, however thin).
+std::pair<double, double> free_range(const Positions& V, const TetIndices& T) {
+  const TriIndices F = boundary_faces(T);
+  std::set<int> boundary(F.data(), F.data() + F.size());
+  const DihedralAngles a = angles::dihedral_angles(V, T);
+  double lo = 180, hi = 0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    bool fixed = true;
+    for (int k = 0; k < 4; ++k) fixed = fixed && boundary.count(T(t, k));
+    if (fixed) continue;
+    lo = std::min(lo, a.row(t).minCoeff() * 180 / std::numbers::pi);
+    hi = std::max(hi, a.row(t).maxCoeff() * 180 / std::numbers::pi);
+  }
+  return {lo, hi};
+}
+
 struct Ours {
   Quality after;
+  std::pair<double, double> free_after;
   double boundary_move = 0, seconds = 0;
   bool converged = false;
   std::string solver;
@@ -72,6 +91,7 @@ Ours optimize(const TetMesh& mesh) {
   out.converged = r.converged;
   out.solver = r.solver;
   out.after = quality_of(rec.V, mesh.T);
+  out.free_after = free_range(rec.V, mesh.T);
   const TriIndices F = boundary_faces(mesh.T);
   for (Eigen::Index i = 0; i < F.size(); ++i)
     out.boundary_move = std::max(out.boundary_move, (rec.V.row(F.data()[i]) - mesh.V.row(F.data()[i])).norm());
@@ -129,8 +149,9 @@ int main(int argc, char** argv) {
     }
   }
   const std::string dir = test::temp_dir();
-  fmt::print("{:<32} {:>7} | {:^20} | {:^20} {:>9} {:>7} {:>4} | tetgen -rYO9/3: {:^20} {:>9} {:>7}\n", "input", "tets",
-             "before: inv min max", "ours: inv min max", "bnd move", "seconds", "conv", "inv min max", "bnd move", "seconds");
+  fmt::print("{:<32} {:>7} | {:^20} | {:^20} {:^13} {:>9} {:>7} {:>4} | tetgen -rYO9/3: {:^20} {:>9} {:>7}\n", "input", "tets",
+             "before: inv min max", "ours: inv min max", "free: min max", "bnd move", "seconds", "conv", "inv min max", "bnd move",
+             "seconds");
   int failures = 0;
   for (const auto& path : paths) {
     TetMesh mesh = format::read_tet_mesh(path);
@@ -150,7 +171,8 @@ int main(int argc, char** argv) {
     std::string ours;
     try {
       const Ours o = optimize(mesh);
-      ours = fmt::format("{} {:9.2e} {:7.2f} {:>4}", cell(o.after), o.boundary_move, o.seconds, o.converged ? "yes" : "NO");
+      ours = fmt::format("{} {:6.2f} {:6.1f} {:9.2e} {:7.2f} {:>4}", cell(o.after), o.free_after.first, o.free_after.second,
+                         o.boundary_move, o.seconds, o.converged ? "yes" : "NO");
       failures += (o.after.inverted == 0 && o.boundary_move == 0) ? 0 : 1;
     } catch (const Error& e) {
       ours = fmt::format("error: {}", e.what());

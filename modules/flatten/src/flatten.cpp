@@ -43,6 +43,8 @@ using detail::Problem;
 
 /// Gauss-Newton steps per phase after the first (unless Options::max_iterations is set).
 constexpr int kLaterPhaseSteps = 10;
+/// A later phase ends when a step leaves more than this fraction of the largest violation.
+constexpr double kLaterPhaseProgress = 0.5;
 
 /// Progress bookkeeping shared by both solvers.
 struct Recorder {
@@ -237,13 +239,21 @@ Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, Di
   for (int phase = 1; phase <= o.max_phases; ++phase) {
     out.phases = phase;
     rec.record(phase, 0, gn.energy(z, target), gn.theta(), gn.violations());
+    double last_violation = detail::max_violation(gn.violations());
     const auto monitor = [&](int iteration, double E) {
       ++rec.total_iterations;
       const auto v = gn.violations();
       rec.record(phase, iteration, E, gn.theta(), v);
       // Phase 1 minimizes f in earnest; later phases only pull the residual under the
-      // threshold (their Theta* is the previous solution, not the input).
-      return phase > 1 && detail::max_violation(v) < o.tolerance;
+      // threshold (their Theta* is the previous solution, not the input), and end as soon as a
+      // step after the second fails to halve it: a fresh Theta* then does better (384k-tet cube
+      // untangling: 4.9e-7 after three steps, then two steps that changed nothing, then one step
+      // of the next phase to 1e-8; flatten 209 s -> 158 s. Untangling anchor_tetgen_1.7k:
+      // 149 s -> 24 s).
+      const double violation = detail::max_violation(v);
+      const bool slow = violation > kLaterPhaseProgress * last_violation;
+      last_violation = violation;
+      return phase > 1 && (violation < o.tolerance || (slow && iteration >= 2 && o.max_iterations <= 0));
     };
     // Later phases start next to the solution: when a few steps do not bring the residual under
     // the threshold, a fresh Theta* does it faster than more steps against the old one
