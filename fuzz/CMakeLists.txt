@@ -2,11 +2,11 @@
 # fuzz_readers.hpp, and make_corpus (the seed corpus). Configured by DIHEDRA_FUZZ=ON with clang;
 # scripts/fuzz.sh builds and runs them.
 set(dihedra_apps_src ${PROJECT_SOURCE_DIR}/modules/apps/src)
-# The readers plus the .dafq decoder and the label parser of apps, without the rest of apps
+# The readers plus the .dafq decoder of apps, without the rest of apps
 # (flatten, reconstruct and CHOLMOD are not needed to read a file).
 add_library(dihedra_fuzz_readers STATIC fuzz_readers.cpp
   ${dihedra_apps_src}/quantize.cpp ${dihedra_apps_src}/quantize_indices.cpp ${dihedra_apps_src}/quantize_connectivity.cpp
-  ${dihedra_apps_src}/quantize_range_coder.cpp ${dihedra_apps_src}/quantize_shaping.cpp ${dihedra_apps_src}/polycube_labels.cpp)
+  ${dihedra_apps_src}/quantize_range_coder.cpp ${dihedra_apps_src}/quantize_shaping.cpp)
 target_include_directories(dihedra_fuzz_readers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/formats/src
                            ${PROJECT_SOURCE_DIR}/modules/apps/include PRIVATE ${dihedra_apps_src})
 target_link_libraries(dihedra_fuzz_readers PUBLIC dihedra::format dihedra::angles fmt::fmt)

@@ -12,7 +12,7 @@
 #include <dihedra/format/compressed_field.hpp>
 #include <dihedra/format/prescription_text.hpp>
 
-#include <dihedra/apps/polycube.hpp>
+#include <dihedra/format/polycube_labels.hpp>
 #include <dihedra/apps/quantize.hpp>
 
 #include "fuzz_readers.hpp"
@@ -164,7 +164,7 @@ void one_input(Target target, std::string_view data) {
   break;
   }
   case Target::polycube_labels: {  // formats/POLYCUBE_LABELS.md
-  const apps::LabelFile file = apps::parse_label_file(std::string(data), name);
+  const format::LabelFile file = format::parse_label_file(std::string(data), name);
   for (const int l : file.labels)
     if (l < 0 || l > 5) broken("a label out of 0..5 was accepted");
   for (const auto& t : file.triangles)

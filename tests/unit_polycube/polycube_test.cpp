@@ -158,15 +158,15 @@ TEST_CASE("polycube: opposite labels side by side are refused") {
 }
 
 TEST_CASE("polycube label files: both forms parse, errors name the line") {
-  const auto bare = apps::parse_label_file("# comment\n+X\n-y  # lower case\n\n4\n-Z\n", "l.txt");
+  const auto bare = format::parse_label_file("# comment\n+X\n-y  # lower case\n\n4\n-Z\n", "l.txt");
   CHECK(bare.labels == std::vector<int>{0, 3, 4, 5});
-  const auto explicit_form = apps::parse_label_file("0 1 2 +Z\n2 1 3 1\n", "l.txt");
+  const auto explicit_form = format::parse_label_file("0 1 2 +Z\n2 1 3 1\n", "l.txt");
   REQUIRE(explicit_form.triangles.size() == 2);
   CHECK(explicit_form.triangles[1].label == 1);
   CHECK(explicit_form.triangles[1].a == 2);
   const auto message = [](const std::string& text) {
     try {
-      (void)apps::parse_label_file(text, "l.txt");
+      (void)format::parse_label_file(text, "l.txt");
     } catch (const FormatError& e) {
       return std::string(e.what());
     }
@@ -183,14 +183,14 @@ TEST_CASE("polycube label files: both forms parse, errors name the line") {
 
   // Against a mesh: the count of a bare file, the triangles of an explicit one; round trip.
   const TetMesh box = apps::box_mesh(1, 1, 1, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
-  CHECK_THROWS_AS(apps::labels_for_boundary(bare, box.T, "l.txt"), InvalidInput);  // 4 labels, 12 faces
-  const auto not_boundary = apps::parse_label_file("0 7 3 +X\n", "l.txt");  // the main diagonal 0-7 is interior
-  CHECK_THROWS_AS(apps::labels_for_boundary(not_boundary, box.T, "l.txt"), InvalidInput);
+  CHECK_THROWS_AS(format::labels_for_boundary(bare, box.T, "l.txt"), InvalidInput);  // 4 labels, 12 faces
+  const auto not_boundary = format::parse_label_file("0 7 3 +X\n", "l.txt");  // the main diagonal 0-7 is interior
+  CHECK_THROWS_AS(format::labels_for_boundary(not_boundary, box.T, "l.txt"), InvalidInput);
   format::AngleField field = angles::angle_field_of(box);
   (void)apps::prepare_polycube(field);
   const std::string path = test::temp_dir() + "/labels.txt";
-  apps::write_label_file(path, field.face_labels);
-  const auto back = apps::labels_for_boundary(apps::read_label_file(path), field.tets, path);
+  format::write_label_file(path, field.face_labels);
+  const auto back = format::labels_for_boundary(format::read_label_file(path), field.tets, path);
   REQUIRE(back.size() == field.face_labels.size());
   for (std::size_t i = 0; i < back.size(); ++i) CHECK(back[i].label == field.face_labels[i].label);
 }
@@ -342,7 +342,7 @@ TEST_CASE("polycube pipeline as a user runs it: mesh2angles --labels | angles-ed
     const Eigen::Vector3d c = (surface.V.row(surface.F(f, 0)) + surface.V.row(surface.F(f, 1)) + surface.V.row(surface.F(f, 2))).transpose();
     Eigen::Index axis = 0;
     c.cwiseAbs().maxCoeff(&axis);
-    text += std::string(apps::axis_label_name(static_cast<int>(2 * axis + (c[axis] < 0 ? 1 : 0)))) + "\n";
+    text += std::string(format::axis_label_name(static_cast<int>(2 * axis + (c[axis] < 0 ? 1 : 0)))) + "\n";
   }
   test::spit(dir + "/sphere.labels", text);
   const std::string cmd = test::tool("mesh2angles") + " -q " + sphere + " --labels " + dir + "/sphere.labels | " +
@@ -357,7 +357,7 @@ TEST_CASE("polycube pipeline as a user runs it: mesh2angles --labels | angles-ed
   CHECK(rec.find("\"inverted\": 0") != std::string::npos);
   const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
   CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
-  const auto used = apps::labels_for_boundary(apps::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
+  const auto used = format::labels_for_boundary(format::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
   CHECK(used.size() == static_cast<std::size_t>(surface.F.rows()));
   CHECK(apps::normal_deviation(cube.V, cube.T, used).max_deg < 1.0);
   // A bad side file: one line naming the file, exit 2, nothing written.

@@ -63,7 +63,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   const cli::Stopwatch clock;
   format::AngleField field = format::read_angle_field(io.in);
   std::vector<format::FaceLabel> labels;
-  if (!labels_path.empty()) labels = apps::labels_for_boundary(apps::read_label_file(labels_path), field.tets, labels_path);
+  if (!labels_path.empty()) labels = format::labels_for_boundary(format::read_label_file(labels_path), field.tets, labels_path);
   const apps::PolycubeReport r = apps::prepare_polycube(field, labels, opt);
   cli::note("polycube: labels {} ({} boundary triangles, {} relabelled by the cleanup), {} patches", r.label_source,
             r.n_boundary_faces, r.n_relabelled, r.n_patches);
@@ -78,7 +78,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   if (!r.injectivity_guaranteed) cli::warn("polycube: local injectivity {}", injectivity);
   field.provenance.push_back(cli::invocation(argc, argv));
   field.provenance.push_back(fmt::format("polycube: genus {}, local injectivity {}", r.genus, injectivity));
-  if (!write_labels.empty()) apps::write_label_file(write_labels, field.face_labels);
+  if (!write_labels.empty()) format::write_label_file(write_labels, field.face_labels);
   format::write_angle_field(io.out, field);
   cli::Stats st;
   using V = cli::Stats::Value;

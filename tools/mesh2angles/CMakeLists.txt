@@ -1,4 +1,4 @@
-dihedra_add_tool(mesh2angles SOURCES main.cpp DEPS dihedra::field_report dihedra::format dihedra::apps)
+dihedra_add_tool(mesh2angles SOURCES main.cpp DEPS dihedra::field_report dihedra::format)
 if(DIHEDRA_WITH_TETGEN)
   target_link_libraries(mesh2angles PRIVATE dihedra::tetrahedralize)
   target_compile_definitions(mesh2angles PRIVATE DIHEDRA_WITH_TETGEN=1)

@@ -4,7 +4,7 @@
 #include "common/field_report.hpp"
 
 #include <dihedra/angles/tetrahedralize.hpp>  // options only; the code is linked when DIHEDRA_WITH_TETGEN
-#include <dihedra/apps/polycube.hpp>            // polycube label side files (--labels)
+#include <dihedra/format/polycube_labels.hpp>  // polycube label side files (--labels)
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/file_io.hpp>
 #include <dihedra/format/mesh_io.hpp>
@@ -17,9 +17,9 @@ struct Input { std::string path = "-", format = "mesh", tet_mesh_out, labels; };
 // face_refs maps each boundary face to its input triangle). For a tet mesh, the boundary faces.
 std::vector<dihedra::format::FaceLabel> polycube_labels(const Input& in, const dihedra::TetMesh& mesh,
                                                         const dihedra::TriangleMesh* surface) {
-  namespace apps = dihedra::apps;
-  const apps::LabelFile file = apps::read_label_file(in.labels);
-  if (!surface || !file.triangles.empty()) return apps::labels_for_boundary(file, mesh.T, in.labels);
+  namespace format = dihedra::format;
+  const format::LabelFile file = format::read_label_file(in.labels);
+  if (!surface || !file.triangles.empty()) return format::labels_for_boundary(file, mesh.T, in.labels);
   if (static_cast<Eigen::Index>(file.labels.size()) != surface->F.rows())
     throw dihedra::InvalidInput(fmt::format("{}: {} labels for the {} triangles of {}", in.labels, file.labels.size(),
                                             surface->F.rows(), in.path));

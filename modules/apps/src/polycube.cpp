@@ -150,7 +150,7 @@ int nearest_axis(const Eigen::Vector3d& n) {
   int best = 0;
   double score = -std::numeric_limits<double>::infinity();
   for (int l = 0; l < 6; ++l)
-    if (const double d = n.dot(axis_of_label(l)); d > score) {
+    if (const double d = n.dot(format::axis_of_label(l)); d > score) {
       score = d;
       best = l;
     }
@@ -164,7 +164,7 @@ int best_label(const std::vector<int>& faces, const std::vector<int>& candidates
   int best = candidates.front();
   double score = -std::numeric_limits<double>::infinity();
   for (const int l : candidates)
-    if (const double d = sum.dot(axis_of_label(l)); d > score) {
+    if (const double d = sum.dot(format::axis_of_label(l)); d > score) {
       score = d;
       best = l;
     }
@@ -196,7 +196,7 @@ std::map<Key2, double> pair_turns(const Surface& s, const Positions& V, const st
   for (int f = 0; f < static_cast<int>(lab.size()); ++f)
     for (int k = 0; k < 3; ++k) {
       const int g = s.adj[f][k];
-      if (P.of_face[g] != P.of_face[f]) turn[key2(P.of_face[f], P.of_face[g])] -= (c[g] - c[f]).dot(axis_of_label(lab[f]));
+      if (P.of_face[g] != P.of_face[f]) turn[key2(P.of_face[f], P.of_face[g])] -= (c[g] - c[f]).dot(format::axis_of_label(lab[f]));
     }
   return turn;
 }
@@ -221,11 +221,11 @@ std::vector<char> bad_turning(const Surface& s, const std::vector<int>& lab, con
     std::unordered_map<int, std::vector<int>> from;  // start vertex -> indices into half[p]
     for (int i = 0; i < static_cast<int>(half[p].size()); ++i) from[s.F(half[p][i].first, half[p][i].second)].push_back(i);
     std::vector<char> used(half[p].size(), 0);
-    const Eigen::Vector3d np = axis_of_label(P.label[p]);
+    const Eigen::Vector3d np = format::axis_of_label(P.label[p]);
     const auto tangent = [&](int i) {
       const auto [f, k] = half[p][i];
       const int q = P.of_face[s.adj[f][k]];
-      const Eigen::Vector3d t = np.cross(axis_of_label(P.label[q]));
+      const Eigen::Vector3d t = np.cross(format::axis_of_label(P.label[q]));
       return turn.at(key2(p, q)) >= 0 ? t : Eigen::Vector3d(-t);
     };
     for (int i0 = 0; i0 < static_cast<int>(half[p].size()); ++i0) {
@@ -423,7 +423,7 @@ std::map<Key2, double> boundary_edge_sums(const Surface& s, const Positions& V, 
       if (opposite(lab[f], lab[g]))
         throw InvalidInput(fmt::format("polycube: boundary triangles {} {} {} ({}) and {} {} {} ({}) share an edge but have "
                                        "opposite labels: no polycube realizes them", s.F(f, 0), s.F(f, 1), s.F(f, 2),
-                                       axis_label_name(lab[f]), s.F(g, 0), s.F(g, 1), s.F(g, 2), axis_label_name(lab[g])));
+                                       format::axis_label_name(lab[f]), s.F(g, 0), s.F(g, 1), s.F(g, 2), format::axis_label_name(lab[g])));
     }
   auto turn = pair_turns(s, V, lab, P);
   std::map<Key2, double> sums;

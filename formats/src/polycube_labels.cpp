@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Polycube label side files (formats/POLYCUBE_LABELS.md) and the normal-deviation measure.
-#include <dihedra/apps/polycube.hpp>
+// Polycube label side files (formats/POLYCUBE_LABELS.md).
+#include <dihedra/format/polycube_labels.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/file_io.hpp>
 
@@ -14,7 +14,7 @@
 #include <numbers>
 #include <sstream>
 
-namespace dihedra::apps {
+namespace dihedra::format {
 
 namespace {
 constexpr std::array<const char*, 6> kNames{"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
@@ -96,7 +96,7 @@ LabelFile read_label_file(const std::string& path) {
   return parse_label_file(all.str(), file.display_name());
 }
 
-void write_label_file(const std::string& path, const std::vector<format::FaceLabel>& labels) {
+void write_label_file(const std::string& path, const std::vector<FaceLabel>& labels) {
   OutputFile file(path, false);
   auto& out = file.stream();
   out << "# polycube labels (formats/POLYCUBE_LABELS.md): a b c LABEL, outward triangle, 0-based vertex ids\n";
@@ -104,9 +104,9 @@ void write_label_file(const std::string& path, const std::vector<format::FaceLab
   file.commit();
 }
 
-std::vector<format::FaceLabel> labels_for_boundary(const LabelFile& file, const TetIndices& T, const std::string& name) {
+std::vector<FaceLabel> labels_for_boundary(const LabelFile& file, const TetIndices& T, const std::string& name) {
   const TriIndices F = boundary_faces(T);
-  std::vector<format::FaceLabel> out;
+  std::vector<FaceLabel> out;
   if (!file.labels.empty()) {
     if (static_cast<Eigen::Index>(file.labels.size()) != F.rows())
       throw InvalidInput(fmt::format("{}: {} labels for {} boundary triangles", name, file.labels.size(), F.rows()));
@@ -128,27 +128,4 @@ std::vector<format::FaceLabel> labels_for_boundary(const LabelFile& file, const 
   return out;
 }
 
-NormalDeviation normal_deviation(const Positions& V, const TetIndices& T, const std::vector<format::FaceLabel>& labels) {
-  const TriIndices F = boundary_faces(T);
-  std::map<std::array<int, 3>, int> index;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) index[sorted_key(F(f, 0), F(f, 1), F(f, 2))] = static_cast<int>(f);
-  NormalDeviation d;
-  double sum = 0;
-  for (const auto& l : labels) {
-    const auto it = index.find(sorted_key(l.a, l.b, l.c));
-    if (it == index.end())
-      throw InvalidInput(fmt::format("normal deviation: labelled triangle ({}, {}, {}) is not a boundary face", l.a, l.b, l.c));
-    const int f = it->second;
-    const Eigen::Vector3d p0 = V.row(F(f, 0)).transpose();
-    const Eigen::Vector3d n = (V.row(F(f, 1)).transpose() - p0).cross(V.row(F(f, 2)).transpose() - p0);
-    const Eigen::Vector3d a = axis_of_label(l.label);
-    const double deg = std::atan2(n.cross(a).norm(), n.dot(a)) * 180 / std::numbers::pi;
-    d.max_deg = std::max(d.max_deg, deg);
-    sum += deg;
-    ++d.n_faces;
-  }
-  d.mean_deg = d.n_faces ? sum / d.n_faces : 0;
-  return d;
-}
-
-} // namespace dihedra::apps
+} // namespace dihedra::format
