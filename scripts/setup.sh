@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian packages dihedra needs; does nothing when they are all present.
-# Usage: scripts/setup.sh        (run as root, or with sudo available)
+# Usage: scripts/setup.sh           (run as root, or with sudo available)
+#        scripts/setup.sh --report  also what the HTML report and its browser test need
+#                                   (node + npm for three.js/esbuild/playwright-core, Chromium);
+#                                   `make test` does not ask for them
 set -euo pipefail
 packages=(
   g++ cmake make ninja-build pkg-config
@@ -9,6 +12,11 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libcli11-dev libfmt-dev doctest-dev zlib1g-dev
 )
+if [ "${1:-}" = "--report" ]; then
+  packages+=(nodejs chromium)
+  # npm: Debian's package, unless a node that brings its own npm is installed
+  command -v npm >/dev/null 2>&1 || packages+=(npm)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

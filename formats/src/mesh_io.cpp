@@ -6,6 +6,8 @@
 #include <dihedra/core/file_io.hpp>
 
 #include <istream>
+#include <utility>
+#include <vector>
 
 namespace dihedra::format {
 
@@ -51,14 +53,7 @@ void write_tet_mesh(const std::string& path, const TetMesh& mesh, const WriteOpt
     out.commit();
     return;
   }
-  if (extension_of(path) == ".glb") {
-    detail::check_writable(mesh, path);
-    TriangleMesh surface;
-    surface.V = mesh.V;
-    surface.F = boundary_faces(mesh.T);
-    write_glb(path, surface);
-    return;
-  }
+  if (extension_of(path) == ".glb") return write_boundary_glb(path, mesh);
   const TetFormat format = tet_format_of(path);
   if (format == TetFormat::tlc) throw InvalidInput(path + ": the TLC benchmark format is read only: write .mesh, .msh, .vtk or .node");
   detail::check_writable(mesh, path);
@@ -66,6 +61,22 @@ void write_tet_mesh(const std::string& path, const TetMesh& mesh, const WriteOpt
   OutputFile out(path, format == TetFormat::gmsh && options.gmsh_binary);
   write_tet_mesh(out.stream(), mesh, format, options);
   out.commit();
+}
+
+void write_boundary_glb(const std::string& path, const TetMesh& mesh, const FaceColors& tet_colors) {
+  detail::check_writable(mesh, path);
+  if (tet_colors.rows() != 0 && tet_colors.rows() != mesh.T.rows())
+    throw InvalidInput(fmt::format("cannot write {}: {} tet colours for {} tets", path, tet_colors.rows(), mesh.T.rows()));
+  TriangleMesh surface;
+  surface.V = mesh.V;
+  std::vector<std::pair<int, int>> face_of_tet;
+  surface.F = boundary_faces(mesh.T, &face_of_tet);
+  FaceColors colors;
+  if (tet_colors.rows() != 0) {
+    colors.resize(surface.F.rows(), 3);
+    for (Eigen::Index f = 0; f < surface.F.rows(); ++f) colors.row(f) = tet_colors.row(face_of_tet[static_cast<size_t>(f)].first);
+  }
+  write_glb(path, surface, colors);
 }
 
 void write_tet_mesh(std::ostream& out, const TetMesh& mesh, TetFormat format, const WriteOptions& options) {

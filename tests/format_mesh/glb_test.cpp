@@ -11,6 +11,8 @@
 #define TINYGLTF_NO_EXTERNAL_IMAGE
 #include <tiny_gltf.h>
 
+#include <filesystem>
+
 using namespace dihedra;
 using namespace dihedra::format;
 
@@ -94,4 +96,28 @@ TEST_CASE("format_mesh: glb carries flat per-face colours") {
       for (int ch = 0; ch < 3; ++ch) CHECK(c[static_cast<size_t>(9 * f + 3 * k + ch)] == std::min(colors(f, ch), 1.0f));
   CHECK_THROWS_AS(write_glb(path, s, FaceColors(3, 3)), InvalidInput);
   CHECK_THROWS_AS(write_glb(path, TriangleMesh{}), InvalidInput);
+}
+
+TEST_CASE("format_mesh: glb of a tet mesh boundary coloured per tet (write_boundary_glb)") {
+  const TetMesh mesh = test::ball_mesh(3);
+  const Eigen::Index nt = mesh.T.rows();
+  FaceColors tet_colors(nt, 3);
+  for (Eigen::Index t = 0; t < nt; ++t)  // a colour that names its tet
+    tet_colors.row(t) << static_cast<float>(t) / static_cast<float>(nt), 0.25f, static_cast<float>(t % 7) / 7.0f;
+  const std::string path = test::temp_dir() + "/ball_coloured.glb";
+  write_boundary_glb(path, mesh, tet_colors);
+  const tinygltf::Model model = load(path);
+  const tinygltf::Primitive& prim = model.meshes[0].primitives[0];
+  REQUIRE(prim.attributes.count("COLOR_0") == 1);
+  const std::vector<float> c = floats(model, prim.attributes.at("COLOR_0"));
+  std::vector<std::pair<int, int>> face_of_tet;
+  const TriIndices F = boundary_faces(mesh.T, &face_of_tet);
+  REQUIRE(c.size() == static_cast<size_t>(9 * F.rows()));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      for (int ch = 0; ch < 3; ++ch)
+        CHECK(c[static_cast<size_t>(9 * f + 3 * k + ch)] == tet_colors(face_of_tet[static_cast<size_t>(f)].first, ch));
+  const std::string bad = test::temp_dir() + "/ball_wrong.glb";
+  CHECK_THROWS_AS(write_boundary_glb(bad, mesh, FaceColors::Zero(nt - 1, 3)), InvalidInput);
+  CHECK_FALSE(std::filesystem::exists(bad));
 }

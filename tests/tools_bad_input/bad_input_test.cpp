@@ -354,6 +354,8 @@ std::vector<Row> make_table(const Fixture& f) {
       {"angles2mesh", to_mesh + " -q " + f.daf + " --mu 0 -o {OUT}", "--mu"},
       {"angles2mesh", to_mesh + " -q " + f.daf + " --epsilon -1 -o {OUT}", "--epsilon"},
       {"angles2mesh", to_mesh + " -q " + f.daf + " -o {DIR}/out.xyz", "out.xyz"},
+      {"angles2mesh", to_mesh + " -q " + f.daf + " --colour-by hue -o {OUT}", "--colour-by"},
+      {"angles2mesh", to_mesh + " -q " + f.daf + " --glb-cells 1.5 -o {OUT}", "--glb-cells"},
       {"angles-quantize", quantize + " -q " + f.daf + " --bits 17 -o {OUT}", "--bits"},
       {"angles-quantize", quantize + " -q " + f.daf + " --context sideways -o {OUT}", "--context"},
       {"angles-quantize", quantize + " -q " + f.daf + " --order random -o {OUT}", "--order"},

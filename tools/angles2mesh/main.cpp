@@ -11,6 +11,8 @@
 #include <dihedra/format/mesh_io.hpp>
 #include <dihedra/reconstruct/reconstruct.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -103,12 +105,54 @@ void append_row(const std::string& path, const std::string& row) {
   file.commit();
 }
 
+// --colour-by quality: one colour per tet from its smallest dihedral angle, for the .glb
+// outputs. Ramp red (0 deg) -> yellow (35.26 deg) -> blue (70.53 deg, the regular tet, and
+// above); inverted or flat tets magenta (sRGB stops, docs/tools/angles2mesh.md).
+dihedra::format::FaceColors quality_colours(const dihedra::TetMesh& mesh) {
+  const dihedra::DihedralAngles theta = dihedra::angles::dihedral_angles(mesh.V, mesh.T);
+  const double regular = std::acos(1.0 / 3.0);
+  dihedra::format::FaceColors rgb(mesh.T.rows(), 3);
+  const Eigen::RowVector3f red(0.84f, 0.15f, 0.16f), yellow(0.99f, 0.80f, 0.20f), blue(0.17f, 0.46f, 0.80f);
+  for (Eigen::Index t = 0; t < mesh.T.rows(); ++t) {
+    if (dihedra::signed_volume(mesh.V, mesh.T.row(t).transpose()) <= 0) {
+      rgb.row(t) << 1.0f, 0.0f, 1.0f;
+      continue;
+    }
+    const float u = static_cast<float>(std::clamp(theta.row(t).minCoeff() / regular, 0.0, 1.0));
+    rgb.row(t) = u < 0.5f ? red + (yellow - red) * (2 * u) : yellow + (blue - yellow) * (2 * u - 1);
+  }
+  return rgb.array().pow(2.2f).matrix();  // the stops are sRGB; glTF COLOR_0 is linear
+}
+
+// --glb-cells S: a .glb of every tet, each shrunk by S about its centroid (an exploded view, for
+// looking inside with the viewer's clipping plane), coloured by --colour-by.
+void write_cells_glb(const std::string& path, const dihedra::TetMesh& mesh, double shrink,
+                     const dihedra::format::FaceColors& tet_colours) {
+  static constexpr int faces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // outward for positive volume
+  const Eigen::Index nt = mesh.T.rows();
+  dihedra::TriangleMesh cells;
+  cells.V.resize(4 * nt, 3);
+  cells.F.resize(4 * nt, 3);
+  dihedra::format::FaceColors colours(tet_colours.rows() ? 4 * nt : 0, 3);
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    Eigen::RowVector3d centre = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 4; ++k) centre += mesh.V.row(mesh.T(t, k)) / 4;
+    for (int k = 0; k < 4; ++k) cells.V.row(4 * t + k) = centre + shrink * (mesh.V.row(mesh.T(t, k)) - centre);
+    for (int f = 0; f < 4; ++f) {
+      for (int c = 0; c < 3; ++c) cells.F(4 * t + f, c) = static_cast<int>(4 * t + faces[f][c]);
+      if (colours.rows()) colours.row(4 * t + f) = tet_colours.row(t);
+    }
+  }
+  dihedra::format::write_glb(path, cells, colours);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
   cli::set_program("angles2mesh");
   rec::Options opt;
-  std::string in = "-", out = "-", stats_path, method = "spectral", compare, table, label;
+  std::string in = "-", out = "-", stats_path, method = "spectral", compare, table, label, colour_by = "none";
+  double glb_cells = 0;
   std::vector<std::string> also;
   bool no_axis = false, no_fixed = false, no_fit = false, no_similarity = false;
   CLI::App app{"angles2mesh: reconstruct vertex positions from a dihedral-angle field (.daf) and write the tet mesh"};
@@ -128,6 +172,10 @@ int main(int argc, char** argv) {
   app.add_option("--table", table, "append a TSV row (quality, --compare figures, time) to this file");
   app.add_option("--label", label, "first column of the --table row [the input name]");
   app.add_option("--stats", stats_path, "write a JSON summary to this file");
+  app.add_option("--colour-by", colour_by, "colour the boundary of .glb outputs: none, or quality (each tet's smallest dihedral angle)")
+      ->check(CLI::IsMember({"none", "quality"}))->capture_default_str();
+  app.add_option("--glb-cells", glb_cells, ".glb outputs hold every tet, shrunk by this factor about its centroid (0: the boundary only)")
+      ->check(cli::Finite & CLI::Range(0.0, 1.0))->capture_default_str();
   return cli::run(app, argc, argv, [&] {
     opt.method = method == "greedy" ? rec::Method::greedy : rec::Method::spectral;
     opt.use_axis_rows = !no_axis;
@@ -149,8 +197,15 @@ int main(int argc, char** argv) {
     }
     const std::string row = measure(mesh, compare, label.empty() ? in : label, result.report.seconds.total, st);
     st.write(stats_path);
-    dihedra::format::write_tet_mesh(out, mesh);
-    for (const auto& path : also) dihedra::format::write_tet_mesh(path, mesh);
+    const dihedra::format::FaceColors colours = colour_by == "quality" ? quality_colours(mesh) : dihedra::format::FaceColors{};
+    auto write_one = [&](const std::string& path) {
+      const bool glb = path.size() > 4 && path.substr(path.size() - 4) == ".glb";
+      if (glb && glb_cells > 0) write_cells_glb(path, mesh, glb_cells, colours);
+      else if (glb) dihedra::format::write_boundary_glb(path, mesh, colours);
+      else dihedra::format::write_tet_mesh(path, mesh);
+    };
+    write_one(out);
+    for (const auto& path : also) write_one(path);
     if (!table.empty()) append_row(table, row);
     return result.report.converged ? cli::ok : cli::not_converged;
   });

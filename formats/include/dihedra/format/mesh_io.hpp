@@ -47,5 +47,9 @@ using FaceColors = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
 /// Write a binary glTF 2.0 (.glb) of a triangle surface with flat per-face normals and,
 /// when given, per-face colours (vertices are split per face so colours stay flat).
 void write_glb(const std::string& path, const TriangleMesh& surface, const FaceColors& colors = {});
+/// Write the boundary of a tet mesh as .glb (what write_tet_mesh does for a .glb path), each
+/// boundary triangle in the colour of its tet: `tet_colors` has one RGB row in [0,1] per tet
+/// (e.g. a per-tet quality, angles2mesh --colour-by), or none. @throw InvalidInput on a count mismatch
+void write_boundary_glb(const std::string& path, const TetMesh& mesh, const FaceColors& tet_colors = {});
 
 } // namespace dihedra::format
