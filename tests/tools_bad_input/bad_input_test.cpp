@@ -350,6 +350,7 @@ std::vector<Row> make_table(const Fixture& f) {
       {"angles-flatten", flatten + " -q " + f.daf + " --tol 0 -o {OUT}", "--tol"},
       {"angles-flatten", flatten + " -q " + f.daf + " --theta-b nan -o {OUT}", "--theta-b"},
       {"angles-flatten", flatten + " -q " + f.daf + " --max-iter -5 -o {OUT}", "--max-iter"},
+      {"angles-edit", edit + " -q optimize " + f.daf + " --theta-b 0.9 -o {OUT}", "--theta-b"},
       {"angles2mesh", to_mesh + " -q " + f.daf + " --method exact -o {OUT}", "--method"},
       {"angles2mesh", to_mesh + " -q " + f.daf + " --mu 0 -o {OUT}", "--mu"},
       {"angles2mesh", to_mesh + " -q " + f.daf + " --epsilon -1 -o {OUT}", "--epsilon"},

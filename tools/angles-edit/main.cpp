@@ -124,6 +124,10 @@ int main(int argc, char** argv) {
   add_io(regular, io);
   auto* optimize = app.add_subcommand("optimize", "mesh optimization set-up (Sec. 5.4): regular angles, boundary kept by edge-sum and corner prescriptions, boundary vertices fixed");
   add_io(optimize, io);
+  double optimize_theta_b = 0.2;
+  optimize->add_option("--theta-b", optimize_theta_b, "angle bound theta_b (radians) of the tets that can move, lowered where the boundary needs it "
+                       "(Table 2: 0.15-0.2; Table 1's worst results, 14-16 deg, need about 0.25-0.3)")
+      ->check(CLI::Range(1e-6, 0.785))->capture_default_str();
   Interpolation interp;
   auto* interpolate = app.add_subcommand("interpolate", "linear interpolation of the angles of poses sharing connectivity (Sec. 5.2)");
   interpolate->add_option("poses", interp.poses, "angle fields of the poses (.daf), at least one")->required();
@@ -168,8 +172,8 @@ int main(int argc, char** argv) {
     if (*jitter) return edit(io, argc, argv, [&](format::AngleField& f) { dihedra::apps::jitter(f, degrees, seed); });
     if (*regular) return edit(io, argc, argv, [](format::AngleField& f) { dihedra::apps::make_regular(f); });
     if (*optimize)
-      return edit(io, argc, argv, [](format::AngleField& f) {
-        const auto r = dihedra::apps::prepare_optimization(f);
+      return edit(io, argc, argv, [&](format::AngleField& f) {
+        const auto r = dihedra::apps::prepare_optimization(f, optimize_theta_b);
         cli::note("optimize: {} boundary edge sums, {} boundary corners prescribed, {} boundary vertices fixed, theta_b {:.4f} rad",
                   r.n_boundary_edges, r.n_boundary_corners, r.n_fixed_vertices, r.theta_bound);
         if (r.n_fixed_tets > 0)

@@ -126,12 +126,12 @@ std::pair<double, double> wound_edge_sum(int a, int b, double base, double fixed
                                  a, b, fixed, n_free, base));
 }
 
-/// Every edge sum the fixed boundary implies (ESUM), and theta_b (BNDS): 0.2 rad as in Table 2
-/// (the Sphere row), lowered to 90% of what the tightest edge leaves its free angles.
+/// Every edge sum the fixed boundary implies (ESUM), and theta_b (BNDS): `bound`, lowered to 90%
+/// of what the tightest edge leaves its free angles.
 double prescribe_edge_sums(format::AngleField& field, const std::map<std::pair<int, int>, double>& boundary_angle,
-                           const std::vector<char>& fully_fixed, const DihedralAngles& source, OptimizeReport& report) {
+                           const std::vector<char>& fully_fixed, const DihedralAngles& source, double bound,
+                           OptimizeReport& report) {
   const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
-  double bound = 0.2;
   field.edge_sums.clear();
   for (int e = 0; e < topo.n_edges(); ++e) {
     const auto [a, b] = topo.edges[static_cast<size_t>(e)];
@@ -155,7 +155,9 @@ double prescribe_edge_sums(format::AngleField& field, const std::map<std::pair<i
 
 } // namespace
 
-OptimizeReport prepare_optimization(format::AngleField& field) {
+OptimizeReport prepare_optimization(format::AngleField& field, double theta_bound) {
+  if (!(theta_bound > 0 && theta_bound < std::numbers::pi / 4))
+    throw InvalidInput(fmt::format("optimize: theta_b must be in (0, pi/4) (got {})", theta_bound));
   if (!field.positions) throw InvalidInput("optimize: the field has no source positions (run mesh2angles on the mesh to optimize)");
   const Positions& V = *field.positions;
   const TriIndices F = boundary_faces(field.tets);
@@ -177,7 +179,7 @@ OptimizeReport prepare_optimization(format::AngleField& field) {
   report.n_fixed_tets = static_cast<int>(std::count(fully_fixed.begin(), fully_fixed.end(), 1));
   report.n_fixed_tet_corners = prescribe_fixed_tet_corners(field, fully_fixed);
   const DihedralAngles source = angles::dihedral_angles(V, field.tets);
-  field.theta_bound = prescribe_edge_sums(field, boundary_angle, fully_fixed, source, report);
+  field.theta_bound = prescribe_edge_sums(field, boundary_angle, fully_fixed, source, theta_bound, report);
   // Regular targets for the tets that can move; the fixed ones aim at the shape they keep.
   field.angles.setConstant(regular_angle());
   for (Eigen::Index t = 0; t < field.tets.rows(); ++t)

@@ -27,10 +27,12 @@ struct OptimizeReport {
 ///   boundary taken from a tangled embedding may wind them around an edge twice), the sum gets
 ///   as many whole turns of 2 pi as leave room for the free tets: the result then has no
 ///   inverted tet, though it covers space twice around that edge;
-/// - theta_b (BNDS) 0.2 rad as in Table 2, lowered to what the edge sums leave the free tets.
+/// - theta_b (BNDS) `theta_bound` (0.2 rad as in Table 2's optimization row), lowered to what
+///   the edge sums leave the free tets.
 /// @throw dihedra::InvalidInput without positions, when the boundary is not a manifold
 ///        surface (a boundary edge not in exactly two boundary triangles), when a tet with four
-///        boundary vertices is inverted or flat, or when no winding of an edge leaves room.
-OptimizeReport prepare_optimization(format::AngleField& field);
+///        boundary vertices is inverted or flat, when no winding of an edge leaves room, or
+///        when theta_bound is not in (0, pi/4).
+OptimizeReport prepare_optimization(format::AngleField& field, double theta_bound = 0.2);
 
 } // namespace dihedra::apps
