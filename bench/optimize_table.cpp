@@ -9,7 +9,7 @@
 // mesh, keep the boundary, flips + smoothing, no vertex insertion); its output is checked
 // against the input's orientation (TetGen reorders the vertices of a tet it finds inverted,
 // which leaves the tangle in place with an inconsistent orientation).
-// Usage: optimize_table [--max-tets N] [--no-tetgen] [MESH ...]
+// Usage: optimize_table [--max-tets N] [--no-tetgen] [--theta-b RAD (0.2)] [MESH ...]
 #include "test_support.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
@@ -78,10 +78,10 @@ struct Ours {
   std::string solver;
 };
 
-Ours optimize(const TetMesh& mesh) {
+Ours optimize(const TetMesh& mesh, double theta_bound) {
   const auto start = std::chrono::steady_clock::now();
   auto field = angles::angle_field_of(mesh);
-  apps::prepare_optimization(field);
+  apps::prepare_optimization(field, theta_bound);
   flatten::Options o;
   o.immersion = reconstruct::positions_for_flattening;  // as angles-flatten does
   const auto r = flatten::flatten(field, o);
@@ -135,10 +135,12 @@ std::string tetgen_row(const TetMesh& mesh, const std::string& dir) {
 int main(int argc, char** argv) {
   long max_tets = 1L << 40;
   bool with_tetgen = true;
+  double theta_bound = 0.2;  // angles-edit optimize's default
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = std::stol(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-tetgen")) with_tetgen = false;
+    else if (!std::strcmp(argv[i], "--theta-b") && i + 1 < argc) theta_bound = std::stod(argv[++i]);
     else paths.push_back(argv[i]);
   }
   if (paths.empty()) {
@@ -170,7 +172,7 @@ int main(int argc, char** argv) {
     const Quality before = quality_of(mesh.V, mesh.T);
     std::string ours;
     try {
-      const Ours o = optimize(mesh);
+      const Ours o = optimize(mesh, theta_bound);
       ours = fmt::format("{} {:6.2f} {:6.1f} {:9.2e} {:7.2f} {:>4}", cell(o.after), o.free_after.first, o.free_after.second,
                          o.boundary_move, o.seconds, o.converged ? "yes" : "NO");
       failures += (o.after.inverted == 0 && o.boundary_move == 0) ? 0 : 1;
