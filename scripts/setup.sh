@@ -4,6 +4,7 @@
 #        scripts/setup.sh --report  also what the HTML report and its browser test need
 #                                   (node + npm for three.js/esbuild/playwright-core, Chromium);
 #                                   `make test` does not ask for them
+#        scripts/setup.sh --fuzz    also clang and libFuzzer (scripts/setup-fuzz.sh, scripts/fuzz.sh)
 set -euo pipefail
 packages=(
   g++ cmake make ninja-build pkg-config
@@ -12,11 +13,16 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libcli11-dev libfmt-dev doctest-dev zlib1g-dev
 )
-if [ "${1:-}" = "--report" ]; then
-  packages+=(nodejs chromium)
-  # npm: Debian's package, unless a node that brings its own npm is installed
-  command -v npm >/dev/null 2>&1 || packages+=(npm)
-fi
+for option in "$@"; do
+  case "$option" in
+    --report)
+      packages+=(nodejs chromium)
+      # npm: Debian's package, unless a node that brings its own npm is installed
+      command -v npm >/dev/null 2>&1 || packages+=(npm) ;;
+    --fuzz) packages+=(clang libclang-rt-dev) ;;  # the libFuzzer targets (scripts/fuzz.sh)
+    *) echo "setup: unknown option $option (known: --report, --fuzz)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
