@@ -25,6 +25,10 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(dihedra_helpers)
 include(deps)
 
+# Placement coding (.dafq 2.0) has the encoder run the decoder's arithmetic to choose its
+# indices, so every build must round alike: no fused multiply-adds contracted by one compiler
+# or target and not by another.
+add_compile_options(-ffp-contract=off)
 if(DIHEDRA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -17,8 +17,9 @@
 //   bits - 1, boundary bits + 1), bK (boundary K bits), intK (interior K bits, boundary bits),
 //   omit / omit-range (closing angles left out); X-shape: coding X with noise shaping (lambda
 //   from $SHAPING_LAMBDA, default 10); X-rdo: coding X range coded with rate-distortion
-//   optimized indices (rate weight from $RATE_WEIGHT, default 0.3).
-//   Default: paper range-none range range-shape range-rdo bnd bnd-rdo bnd+.
+//   optimized indices (rate weight from $RATE_WEIGHT, default 0.3); place: placement coding
+//   (.dafq 2.0, three angles per added vertex, the others from the constraints).
+//   Default: paper range-none range range-shape range-rdo bnd bnd-rdo bnd+ place.
 //   --write-cube N FILE: write cube_mesh(N, 0.2) to FILE (any mesh format) and stop
 //   --rates-only: print the geometry bits per vertex of each coding, without decoding
 //   --flatten-phases N: cap of the flattening phases per decode (default 3; the tool's is 12)
@@ -116,6 +117,10 @@ Coding coding_of(const std::string& name, int bits) {
   Coding c{name, {}};
   c.options.bits = bits;
   if (name == "paper") return c;
+  if (name == "place") {  // placement coding (.dafq 2.0): 3 angles per added vertex
+    c.options.placement = true;
+    return c;
+  }
   if (name == "range" || name == "omit-range") c.options.entropy = true;
   if (name == "range-col") {
     c.options.entropy = true;
@@ -222,12 +227,12 @@ void run_mesh(const std::string& name, const TetMesh& mesh, const std::vector<in
   std::map<int, bool> baselines_done;
   // Codings that differ only in how the same indices are stored (packed or range coded, any
   // context, any tet order) decode to the same angles: decode and flatten once per key.
-  std::map<std::tuple<int, int, bool, bool, double>, Row> decoded;
+  std::map<std::tuple<int, int, bool, bool, double, bool>, Row> decoded;
   for (const int bits : bit_list)
     for (const std::string& c : codings) {
       const Coding coding = coding_of(c, bits);
       const auto& o = coding.options;
-      const auto key = std::make_tuple(o.bits, o.boundary_bits, o.omit_closing, o.noise_shaping, o.rate_weight);
+      const auto key = std::make_tuple(o.bits, o.boundary_bits, o.omit_closing, o.noise_shaping, o.rate_weight, o.placement);
       try {
         Row r;
         if (const auto it = decoded.find(key); it != decoded.end()) {
@@ -269,7 +274,7 @@ void rates(const std::string& name, const TetMesh& mesh, const std::vector<int>&
 void timing(int n) {
   const TetMesh mesh = test::cube_mesh(n, 0.2, 1);
   const format::AngleField field = angles::angle_field_of(mesh);
-  for (const std::string c : {"paper", "range"}) {
+  for (const std::string c : {"paper", "range", "place"}) {
     apps::QuantizeOptions o = coding_of(c, 4).options;
     double t = now();
     const apps::Quantized q = apps::quantize(field, o);
@@ -323,7 +328,7 @@ int main(int argc, char** argv) {
     } else paths.push_back(a);
   }
   if (bit_list.empty()) bit_list = {2, 3, 4, 6, 8};
-  if (codings.empty()) codings = {"paper", "range-none", "range", "range-shape", "range-rdo", "bnd", "bnd-rdo", "bnd+"};
+  if (codings.empty()) codings = {"paper", "range-none", "range", "range-shape", "range-rdo", "bnd", "bnd-rdo", "bnd+", "place"};
   if (!rates_only) print_header();
   const auto run_one = [&](const std::string& name, const TetMesh& mesh) {
     if (rates_only) rates(name, mesh, bit_list, codings);

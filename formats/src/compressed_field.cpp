@@ -50,23 +50,12 @@ QKind qkind_of(std::string_view tag) {
 
 std::uint64_t packed_size(std::uint64_t n, int bits) { return (n * static_cast<std::uint64_t>(bits) + 7) / 8; }
 
-/// The rules of one QANG group (DAFQ.md 6.2) that need no topology, with the byte offset inside
-/// the payload of the field that breaks one (for the reader's messages).
-std::optional<GroupProblem> group_problem(const QuantizedAngles& g, std::uint64_t n_tets) {
-  const auto sel = static_cast<unsigned>(g.selection);
-  if (sel > 2) return GroupProblem{0, fmt::format("selection {} is not 0 (all), 1 (interior edges) or 2 (boundary edges)", sel)};
-  if (g.bits > kMaxIndexBits) return GroupProblem{1, fmt::format("bits {} exceeds {}", g.bits, kMaxIndexBits)};
-  const auto coding = static_cast<unsigned>(g.coding);
-  if (coding > 1) return GroupProblem{2, fmt::format("coding {} is not 0 (packed) or 1 (range)", coding)};
-  if (g.coding == IndexCoding::packed && g.context != 0)
-    return GroupProblem{3, fmt::format("context {} must be 0 for packed indices", g.context)};
-  if (g.bits == 0 && g.coding != IndexCoding::packed) return GroupProblem{2, "a 0-bit group must be packed (it has no indices to code)"};
-  if (g.context > kMaxContextModel) return GroupProblem{3, fmt::format("context model {} exceeds {}", g.context, kMaxContextModel)};
-  if ((g.context == 2 || g.context == 4) && g.bits > 12)
-    return GroupProblem{1, fmt::format("context model {} needs bits <= 12 (got {})", g.context, g.bits)};
-  if (g.omit_closing && g.selection == AngleSelection::boundary_edges)
-    return GroupProblem{4, "omit_closing is set on the boundary-edge group (only interior edges have a 2 pi sum)"};
-  if (g.n_indices > 6 * n_tets) return GroupProblem{8, fmt::format("n_indices {} exceeds 6 x n_tets = {}", g.n_indices, 6 * n_tets)};
+/// Codebook samples a group stores: placement coding implies its codebook.
+std::uint64_t stored_samples(const QuantizedAngles& g) { return g.coding == IndexCoding::placement ? 0 : g.codebook.size(); }
+
+std::optional<GroupProblem> codebook_problem(const QuantizedAngles& g) {
+  if (g.coding == IndexCoding::placement && g.codebook != placement_codebook(g.bits))
+    return GroupProblem{kGroupHeader, "a placement group's codebook must be the implied one (i + 1/2) pi / 2^bits"};
   if (g.codebook.size() != (std::size_t{1} << g.bits))
     return GroupProblem{kGroupHeader, fmt::format("codebook has {} samples, not 2^bits = {}", g.codebook.size(), std::size_t{1} << g.bits)};
   for (std::size_t i = 0; i < g.codebook.size(); ++i) {
@@ -76,6 +65,40 @@ std::optional<GroupProblem> group_problem(const QuantizedAngles& g, std::uint64_
     if (i && s < g.codebook[i - 1])
       return GroupProblem{kGroupHeader + 8 * i, fmt::format("codebook sample {} = {} is below sample {} = {} (must be nondecreasing)", i, s, i - 1, g.codebook[i - 1])};
   }
+  return std::nullopt;
+}
+
+/// The field rules of a placement group (coding 2, DAFQ.md 6.2 and 7.5).
+std::optional<GroupProblem> placement_problem(const QuantizedAngles& g, std::uint64_t n_tets) {
+  if (g.selection != AngleSelection::all) return GroupProblem{0, "a placement group (coding 2) must select every angle (selection 0)"};
+  if (g.bits == 0) return GroupProblem{1, "a placement group needs bits >= 1"};
+  if (g.context != 0) return GroupProblem{3, fmt::format("context {} must be 0 for placement coding", g.context)};
+  if (g.omit_closing) return GroupProblem{4, "omit_closing must be 0 for placement coding"};
+  if (g.n_indices > 3 * n_tets) return GroupProblem{8, fmt::format("n_indices {} exceeds 3 x n_tets = {}", g.n_indices, 3 * n_tets)};
+  if (auto p = codebook_problem(g)) return p;
+  if (n_tets > 0 && g.stream.size() < 5) return GroupProblem{16, fmt::format("placement stream of {} bytes (5 bytes at least)", g.stream.size())};
+  return std::nullopt;
+}
+
+/// The rules of one QANG group (DAFQ.md 6.2) that need no topology, with the byte offset inside
+/// the payload of the field that breaks one (for the reader's messages).
+std::optional<GroupProblem> group_problem(const QuantizedAngles& g, std::uint64_t n_tets) {
+  const auto sel = static_cast<unsigned>(g.selection);
+  if (sel > 2) return GroupProblem{0, fmt::format("selection {} is not 0 (all), 1 (interior edges) or 2 (boundary edges)", sel)};
+  if (g.bits > kMaxIndexBits) return GroupProblem{1, fmt::format("bits {} exceeds {}", g.bits, kMaxIndexBits)};
+  const auto coding = static_cast<unsigned>(g.coding);
+  if (coding > 2) return GroupProblem{2, fmt::format("coding {} is not 0 (packed), 1 (range) or 2 (placement)", coding)};
+  if (g.coding == IndexCoding::placement) return placement_problem(g, n_tets);
+  if (g.coding == IndexCoding::packed && g.context != 0)
+    return GroupProblem{3, fmt::format("context {} must be 0 for packed indices", g.context)};
+  if (g.bits == 0 && g.coding != IndexCoding::packed) return GroupProblem{2, "a 0-bit group must be packed (it has no indices to code)"};
+  if (g.context > kMaxContextModel) return GroupProblem{3, fmt::format("context model {} exceeds {}", g.context, kMaxContextModel)};
+  if ((g.context == 2 || g.context == 4) && g.bits > 12)
+    return GroupProblem{1, fmt::format("context model {} needs bits <= 12 (got {})", g.context, g.bits)};
+  if (g.omit_closing && g.selection == AngleSelection::boundary_edges)
+    return GroupProblem{4, "omit_closing is set on the boundary-edge group (only interior edges have a 2 pi sum)"};
+  if (g.n_indices > 6 * n_tets) return GroupProblem{8, fmt::format("n_indices {} exceeds 6 x n_tets = {}", g.n_indices, 6 * n_tets)};
+  if (auto p = codebook_problem(g)) return p;
   const std::uint64_t stream_at = kGroupHeader + 8 * g.codebook.size();
   if (g.coding == IndexCoding::packed) {
     const std::uint64_t want = packed_size(g.n_indices, g.bits);
@@ -104,8 +127,8 @@ std::optional<std::string> groups_problem(const std::vector<QuantizedAngles>& gr
 
 Bytes header_bytes(const CompressedField& f) {
   Bytes h(kQMagic.begin(), kQMagic.end());
-  put_u16(h, kCompressedFieldMajor);
-  put_u16(h, kCompressedFieldMinor);
+  put_u16(h, required_major(f));
+  put_u16(h, 0);
   put_u32(h, 0);
   put_u64(h, f.n_vertices);
   put_u64(h, f.n_tets);
@@ -127,7 +150,7 @@ Bytes group_payload(const QuantizedAngles& g) {
     b.push_back(v);
   put_u64(b, g.n_indices);
   put_u64(b, g.stream.size());
-  put_f64_array(b, g.codebook.data(), g.codebook.size());
+  put_f64_array(b, g.codebook.data(), stored_samples(g));
   b.insert(b.end(), g.stream.begin(), g.stream.end());
   return b;
 }
@@ -167,9 +190,9 @@ CompressedSize compressed_size(const CompressedField& f) {
   s.connectivity = kConnHeader + f.connectivity.size();
   s.total = kHeaderSize + framed(s.connectivity);
   for (const auto& g : f.groups) {
-    const std::uint64_t p = kGroupHeader + 8 * g.codebook.size() + g.stream.size();
+    const std::uint64_t p = kGroupHeader + 8 * stored_samples(g) + g.stream.size();
     s.geometry += p;
-    s.codebooks += 8 * g.codebook.size();
+    s.codebooks += 8 * stored_samples(g);
     s.total += framed(p);
   }
   if (!f.provenance.empty()) s.total += framed(hist_payload(f.provenance).size());
@@ -300,11 +323,12 @@ private:
     if (got < kQMagic.size() || read_some(h.data() + got, kHeaderSize - got) < kHeaderSize - got)
       fail(pos_, "truncated: end of input inside the 32-byte header");
     const std::uint16_t major = get_u16(&h[kOffMajor]), minor = get_u16(&h[kOffMinor]);
-    if (major != kCompressedFieldMajor)
-      fail(kOffMajor, fmt::format("format version {}.{} is {} this reader ({}.x)", major, minor,
+    if (major < 1 || major > kCompressedFieldMajor)
+      fail(kOffMajor, fmt::format("format version {}.{} is {} this reader (1.x and {}.x)", major, minor,
                                   major > kCompressedFieldMajor ? "newer than" : "not one known to", kCompressedFieldMajor));
+    major_ = major;
     if (const std::uint32_t flags = get_u32(&h[kOffFlags]); flags != 0)
-      fail(kOffFlags, fmt::format("reserved flags {:#010x} are set (must be 0 in version 1.x)", flags));
+      fail(kOffFlags, fmt::format("reserved flags {:#010x} are set (must be 0)", flags));
     f.n_vertices = get_u64(&h[kOffVertices]);
     f.n_tets = get_u64(&h[kOffTets]);
     if (f.n_vertices > kImplMaxCount) fail(kOffVertices, fmt::format("n_vertices {} exceeds this reader's limit {}", f.n_vertices, kImplMaxCount));
@@ -387,15 +411,18 @@ private:
     if (g.bits > kMaxIndexBits) fail(at + 1, fmt::format("chunk {}: bits {} exceeds {}", tag, g.bits, kMaxIndexBits));
     g.n_indices = get_u64(b.data() + 8);
     const std::uint64_t stream_size = get_u64(b.data() + 16);
-    const std::uint64_t n_samples = std::uint64_t{1} << g.bits;
+    const std::uint64_t n_samples = g.coding == IndexCoding::placement ? 0 : std::uint64_t{1} << g.bits;
     const std::uint64_t want = kGroupHeader + 8 * n_samples + stream_size;
     if (stream_size > kMaxStream || want != b.size())
       fail(at + 16, fmt::format("chunk {}: payload_size {} is not 24 + 8 x 2^bits ({}) + stream_size ({}) = {}", tag, b.size(),
                                 n_samples, stream_size, want));
     g.codebook.resize(n_samples);
     get_f64_array(b.data() + kGroupHeader, n_samples, g.codebook.data());
+    if (g.coding == IndexCoding::placement) g.codebook = placement_codebook(g.bits);
     g.stream.assign(b.begin() + static_cast<std::ptrdiff_t>(kGroupHeader + 8 * n_samples), b.end());
     if (auto p = group_problem(g, n_tets)) fail(at + p->byte, fmt::format("chunk {}: {}", tag, p->text));
+    if (g.coding == IndexCoding::placement && major_ < 2)
+      fail(at + 2, fmt::format("chunk {}: coding 2 (placement) needs format version 2.0; this file says 1.x", tag));
     return g;
   }
 
@@ -411,9 +438,22 @@ private:
   std::istream& in_;
   const std::string& name_;
   std::uint64_t base_ = 0, pos_ = 0;
+  std::uint16_t major_ = 1;
 };
 
 } // namespace
+
+std::vector<double> placement_codebook(int bits) {
+  const std::size_t n = std::size_t{1} << bits;
+  std::vector<double> samples(n);
+  for (std::size_t i = 0; i < n; ++i) samples[i] = (static_cast<double>(i) + 0.5) * std::numbers::pi / static_cast<double>(n);
+  return samples;
+}
+
+std::uint16_t required_major(const CompressedField& f) {
+  const bool placement = std::any_of(f.groups.begin(), f.groups.end(), [](const QuantizedAngles& g) { return g.coding == IndexCoding::placement; });
+  return placement ? 2 : 1;
+}
 
 CompressedField read_compressed_field(std::istream& in, const std::string& name) { return CompressedReader(in, name).read(); }
 

@@ -2,6 +2,7 @@
 // The .dafq container (formats/DAFQ.md): round trip bit for bit, the header and chunk tables
 // read with an independent decoder, truncation at every byte, every single-byte flip, damaged
 // streams behind a valid CRC, and the usual wrong inputs.
+#include "damage.hpp"
 #include "test_support.hpp"
 
 #include <dihedra/angles/summary.hpp>
@@ -149,21 +150,9 @@ TEST_CASE("dafq: damaged streams behind valid CRCs are rejected") {
   const format::CompressedField good = sample(false);
   // A byte of each stream changed, the file rewritten (so every CRC is right again): the
   // decoder must throw FormatError or decode something, never crash or throw another type.
-  int rejected = 0, trials = 0;
-  for (int which = 0; which < 2; ++which) {
-    const std::size_t n = which == 0 ? good.connectivity.size() : good.groups[0].stream.size();
-    for (std::size_t i = 0; i < n; ++i)
-      for (const std::uint8_t mask : {0x01, 0x10, 0xFF}) {
-        format::CompressedField bad = good;
-        (which == 0 ? bad.connectivity[i] : bad.groups[0].stream[i]) ^= mask;
-        ++trials;
-        try {
-          (void)apps::dequantize(bad, "mem");
-        } catch (const FormatError&) {
-          ++rejected;
-        }
-      }
-  }
+  const auto [conn_rejected, conn_trials] = test::damaged_decodes(good, [](format::CompressedField& f) -> auto& { return f.connectivity; }, {0x01, 0x10, 0xFF});
+  const auto [angle_rejected, angle_trials] = test::damaged_decodes(good, [](format::CompressedField& f) -> auto& { return f.groups[0].stream; }, {0x01, 0x10, 0xFF});
+  const int rejected = conn_rejected + angle_rejected, trials = conn_trials + angle_trials;
   MESSAGE(rejected << " of " << trials << " damaged streams rejected (the rest decode to other values)");
   CHECK(rejected > trials / 2);
   // Counts that do not match the mesh.
@@ -185,8 +174,8 @@ TEST_CASE("dafq: wrong inputs are named") {
   lf.erase(lf.begin() + 4);  // CR LF -> LF
   CHECK(error_of(lf).find("bad magic") != std::string::npos);
   Bytes future = good;
-  future[8] = 2;
-  CHECK(error_of(future).find("format version 2.0 is newer") != std::string::npos);
+  future[8] = 3;
+  CHECK(error_of(future).find("format version 3.0 is newer") != std::string::npos);
   Bytes flags = good;
   flags[12] = 1;
   CHECK(error_of(flags).find("reserved flags") != std::string::npos);

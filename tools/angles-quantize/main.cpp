@@ -20,6 +20,8 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   cli::note("{} tets, {} vertices: geometry {:.2f} bits/vertex (codebooks {:.2f}), connectivity {:.2f}, file {:.2f}",
             r.n_tets, r.n_vertices, r.geometry_bpv, r.codebook_bits / std::max<double>(1, r.n_vertices), r.connectivity_bpv, r.total_bpv);
   if (r.reordered) cli::note("tets coded in traversal order: the decoded field lists the same tets in another order");
+  if (r.placement) cli::note("placement coding: {} of {} vertices sent raw (first tets of components, and vertices no candidate kept positive)",
+                             r.n_raw_vertices, r.n_vertices);
   if (o.noise_shaping && !r.shaped) cli::warn("--shape needs source positions (vpos); the nearest samples were used");
   for (const auto& g : r.groups)
     cli::note("  {} angles: {} bits, {} of {} coded, {:.2f} bits/vertex, error rms {:.3f} deg max {:.3f} deg", g.name, g.bits,
@@ -35,6 +37,8 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   s.set("options.omit_closing", V{o.omit_closing});
   s.set("reordered", V{r.reordered});
   s.set("shaped", V{r.shaped});
+  s.set("placement", V{r.placement});
+  s.set("raw_vertices", V{static_cast<long long>(r.n_raw_vertices)});
   s.set("options.rate_weight", V{o.rate_weight});
   s.set("n_vertices", V{static_cast<long long>(r.n_vertices)});
   s.set("n_tets", V{static_cast<long long>(r.n_tets)});
@@ -50,7 +54,7 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   for (const auto& g : r.groups) {
     const std::string k = "groups." + g.name + ".";
     s.set(k + "bits", g.bits);
-    s.set(k + "coding", g.context < 0 ? "packed" : "range");
+    s.set(k + "coding", r.placement ? "placement" : g.context < 0 ? "packed" : "range");
     s.set(k + "angles", V{static_cast<long long>(g.n_angles)});
     s.set(k + "coded", V{static_cast<long long>(g.n_coded)});
     s.set(k + "bits_per_vertex", V{8.0 * g.bytes / std::max<double>(1, r.n_vertices)});
@@ -87,6 +91,9 @@ int main(int argc, char** argv) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, apps::TetOrdering>{
           {"auto", apps::TetOrdering::automatic}, {"keep", apps::TetOrdering::keep}, {"traversal", apps::TetOrdering::traversal}}))
       ->default_str("auto");
+  app.add_flag("--placement", opt.placement,
+               "placement coding (.dafq 2.0, needs vpos): per added vertex only the 3 angles on the face it is glued by, "
+               "range coded; the other angles follow from the constraints. --bits sets the codebook (2^bits samples over (0, pi))");
   app.add_option("--stats", stats_path, "write a JSON summary (bits per vertex, errors)");
   return cli::run(app, argc, argv, [&] {
     if (decode) {

@@ -28,12 +28,25 @@ void check_ids(const Positions& V, const TetIndices& T) {
                            std::to_string(V.rows()) + ")");
 }
 
-/// Signed volume and the six angles of tet t: theta_ij = atan2(3 |V| l_ij, -2 N_i . N_j) with
-/// area-weighted outward normals N_i (MATH.md; sin theta_ij = 3 V l_ij / (2 a_i a_j)). An
-/// inverted tet flips all four normals, which leaves N_i . N_j unchanged.
+/// Signed volume and the six angles of tet t of the mesh (tet_dihedral_angles).
 double tet_angles(const Positions& V, const TetIndices& T, Index t, double* theta) {
   std::array<Eigen::Vector3d, 4> p;
   for (int i = 0; i < 4; ++i) p[static_cast<size_t>(i)] = V.row(T(t, i)).transpose();
+  return tet_dihedral_angles(p, theta);
+}
+
+double tet_edge_length_sum(const Positions& V, const TetIndices& T, Index t) {
+  double sum = 0;
+  for (const auto& e : kEdgeVertices) sum += (V.row(T(t, e[0])) - V.row(T(t, e[1]))).norm();
+  return sum;
+}
+
+} // namespace
+
+// theta_ij = atan2(3 |V| l_ij, -2 N_i . N_j) with area-weighted outward normals N_i (MATH.md;
+// sin theta_ij = 3 V l_ij / (2 a_i a_j)). An inverted tet flips all four normals, which leaves
+// N_i . N_j unchanged.
+double tet_dihedral_angles(const std::array<Eigen::Vector3d, 4>& p, double* theta) {
   std::array<Eigen::Vector3d, 4> N;
   for (int f = 0; f < 4; ++f) {
     const auto& fv = kFaceVertices[static_cast<size_t>(f)];
@@ -49,14 +62,6 @@ double tet_angles(const Positions& V, const TetIndices& T, Index t, double* thet
   }
   return volume;
 }
-
-double tet_edge_length_sum(const Positions& V, const TetIndices& T, Index t) {
-  double sum = 0;
-  for (const auto& e : kEdgeVertices) sum += (V.row(T(t, e[0])) - V.row(T(t, e[1]))).norm();
-  return sum;
-}
-
-} // namespace
 
 DihedralAngles dihedral_angles(const Positions& V, const TetIndices& T) {
   check_ids(V, T);

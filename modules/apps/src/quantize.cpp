@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Mesh compression by quantized dihedral angles (Sec. 5.5): the histogram-guided codebook,
 // nearest-sample coding, and the split of the angles into coded groups.
+#include "quantize_placement.hpp"
 #include "quantize_shaping.hpp"
 #include "quantize_streams.hpp"
 
+#include <dihedra/angles/dihedral.hpp>
 #include <dihedra/apps/quantize.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
@@ -108,6 +110,13 @@ void check_options(const format::AngleField& field, const QuantizeOptions& o) {
   const bool closing = o.context == IndexContext::closing || o.context == IndexContext::tet_closing;  // automatic skips them above 12 bits
   if (o.entropy && closing && std::max(o.bits, o.boundary_bits) > 12)
     throw InvalidInput("quantize: the closing contexts take at most 12 bits per angle (use --context tet)");
+  if (o.placement) {
+    if (!field.positions) throw InvalidInput("quantize: placement coding needs the source positions (VPOS; mesh2angles writes them)");
+    if (o.bits < 1) throw InvalidInput("quantize: placement coding needs bits >= 1");
+    if (o.boundary_bits >= 0 || o.omit_closing || o.noise_shaping || o.rate_weight > 0 || o.order == TetOrdering::keep)
+      throw InvalidInput("quantize: placement coding does not combine with boundary bits, omitted closing angles, noise shaping, "
+                         "a rate weight or the file's tet order");
+  }
   const bool prescribed = !field.edge_sums.empty() || !field.corner_angles.empty() || field.theta_bound ||
                           !field.fixed_vertices.empty() || !field.face_labels.empty();
   if (prescribed)
@@ -303,6 +312,32 @@ Quantized encode(const format::AngleField& field, const QuantizeOptions& o) {
   return out;
 }
 
+/// Placement coding (DAFQ.md 7.5) of `field`, listed in coding order. The report's errors are
+/// those of the decoded field, which the decoder is run here to produce.
+Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& o) {
+  const angles::Topology topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  Quantized out;
+  format::CompressedField& f = out.file;
+  f.n_vertices = field.n_vertices;
+  f.n_tets = static_cast<std::uint64_t>(field.tets.rows());
+  f.connectivity = detail::encode_tets(field.tets);
+  f.provenance = field.provenance;
+  detail::PlacementStats stats;
+  f.groups.push_back(detail::encode_placement(field.tets, topo, *field.positions, o.bits, &stats));
+  const Positions decoded_positions = detail::decode_placement(f.groups[0], field.tets, topo, "quantize: placement");
+  const DihedralAngles decoded_angles = angles::dihedral_angles(decoded_positions, field.tets);
+  const std::vector<double> decoded(decoded_angles.data(), decoded_angles.data() + decoded_angles.size());
+  GroupSlots all;
+  all.members.resize(decoded.size());
+  std::iota(all.members.begin(), all.members.end(), std::int64_t{0});
+  out.report = report_of(f, {all}, decoded, field.angles.data());
+  out.report.groups[0].n_coded = f.groups[0].n_indices;
+  out.report.placement = true;
+  out.report.reordered = true;
+  out.report.n_raw_vertices = stats.n_escaped + stats.n_seed_vertices;
+  return out;
+}
+
 } // namespace
 
 Quantized quantize(const format::AngleField& input, const QuantizeOptions& o) {
@@ -310,6 +345,11 @@ Quantized quantize(const format::AngleField& input, const QuantizeOptions& o) {
   format::validate(input, "quantize");
   check_options(input, o);
   Quantized best;
+  if (o.placement) {
+    best = encode_placed(in_coding_order(input), o);  // placement needs each tet glued to earlier ones
+    best.report.encode_seconds = seconds_since(start);
+    return best;
+  }
   if (o.order != TetOrdering::traversal) best = encode(input, o);
   if (o.order != TetOrdering::keep) {
     Quantized other = encode(in_coding_order(input), o);
@@ -329,6 +369,12 @@ format::AngleField dequantize(const format::CompressedField& file, const std::st
     topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
   } catch (const InvalidInput& e) {
     throw FormatError(fmt::format("{}: the decoded tets are not a valid mesh: {}", name, e.what()));
+  }
+  field.provenance = file.provenance;
+  if (file.groups.size() == 1 && file.groups[0].coding == format::IndexCoding::placement) {
+    const Positions decoded = detail::decode_placement(file.groups[0], field.tets, topo, name + ": chunk QANG (placement)");
+    field.angles = angles::dihedral_angles(decoded, field.tets);
+    return field;
   }
   const Slots slots = detail::slots_of(topo);
   std::vector<double> values(static_cast<std::size_t>(slots.size()), 0.0);

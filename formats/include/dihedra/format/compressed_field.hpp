@@ -12,7 +12,9 @@
 
 namespace dihedra::format {
 
-inline constexpr std::uint16_t kCompressedFieldMajor = 1;
+/// The newest version this code reads and writes. A field written with 1.0 features only
+/// (codings 0 and 1) is written as 1.0, so that 1.x readers still read it (DAFQ.md 11).
+inline constexpr std::uint16_t kCompressedFieldMajor = 2;
 inline constexpr std::uint16_t kCompressedFieldMinor = 0;
 
 /// Which angles a quantized group codes (field `selection` of chunk QANG).
@@ -26,19 +28,26 @@ enum class AngleSelection : std::uint8_t {
 enum class IndexCoding : std::uint8_t {
   packed = 0,  ///< `bits` bits per index, LSB first (the paper's fixed-rate code)
   range = 1,   ///< adaptive binary range coding with the context model `context`
+  placement = 2,  ///< (2.0) three angles per added vertex, the others from the constraints (DAFQ.md 7.5)
 };
 
 /// One QANG chunk: a codebook and the indices of the angles it codes.
 struct QuantizedAngles {
   AngleSelection selection = AngleSelection::all;
-  std::uint8_t bits = 0;        ///< 0..16 bits per index; the codebook has 2^bits samples
+  std::uint8_t bits = 0;        ///< 0..16 bits per index (placement: 1..16); the codebook has 2^bits samples
   IndexCoding coding = IndexCoding::packed;
   std::uint8_t context = 0;     ///< range coding: context model 0..kMaxContextModel; packed: 0
   bool omit_closing = false;    ///< the last angle of each interior edge is not coded (2 pi rule)
-  std::uint64_t n_indices = 0;  ///< coded indices, at most 6 n_tets
-  std::vector<double> codebook; ///< 2^bits samples, nondecreasing, finite, in [0, pi]
+  std::uint64_t n_indices = 0;  ///< coded indices, at most 6 n_tets (placement: at most 3 n_tets)
+  std::vector<double> codebook; ///< 2^bits samples, nondecreasing, finite, in [0, pi] (placement:
+                                ///< placement_codebook(bits), implied, not stored)
   std::vector<std::uint8_t> stream;  ///< the coded indices
 };
+
+/// The codebook of placement coding at `bits` (not stored in the file, DAFQ.md 6.2): 2^bits
+/// samples spread evenly over (0, pi), sample i = (i + 1/2) pi / 2^bits, so that residuals
+/// against a prediction are differences of indices.
+[[nodiscard]] std::vector<double> placement_codebook(int bits);
 
 /// Largest context model number of range coding (DAFQ.md section "Index streams").
 inline constexpr std::uint8_t kMaxContextModel = 4;
@@ -66,7 +75,10 @@ struct CompressedField {
 /// Read the first field of a path ("-" = stdin). @throw dihedra::IoError if it cannot be opened.
 [[nodiscard]] CompressedField read_compressed_field(const std::string& path);
 
-/// Write `field` as version kCompressedFieldMajor.kCompressedFieldMinor; deterministic.
+/// The major version `field` needs: 2 when a group uses placement coding, else 1.
+[[nodiscard]] std::uint16_t required_major(const CompressedField& field);
+
+/// Write `field` as version required_major(field).0; deterministic.
 /// @throw dihedra::InvalidInput when it breaks an invariant, dihedra::IoError when a write fails.
 void write_compressed_field(std::ostream& out, const CompressedField& field, const std::string& name);
 /// Write to a path ("-" = stdout) through a temporary file renamed when complete.

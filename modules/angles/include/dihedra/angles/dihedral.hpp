@@ -3,6 +3,10 @@
 #pragma once
 #include <dihedra/core/tet_mesh.hpp>
 
+#include <Eigen/Core>
+
+#include <array>
+
 namespace dihedra::angles {
 
 /// #T x 4 solid angles, omega_i = theta_jk + theta_kl + theta_lj - pi (faces j,k,l != i).
@@ -14,6 +18,10 @@ using SolidAngles = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;
 /// OpenMP-parallel over tets; the result does not depend on the thread count.
 /// @throw dihedra::InvalidInput when a vertex id is out of range.
 [[nodiscard]] DihedralAngles dihedral_angles(const Positions& V, const TetIndices& T);
+
+/// The six angles of one tet with corners p (columns as dihedral_angles), computed as
+/// dihedral_angles does; returns its signed volume.
+double tet_dihedral_angles(const std::array<Eigen::Vector3d, 4>& p, double* theta);
 
 /// Solid angles from dihedral angles (linear, Sec. 3 "Objective Function").
 [[nodiscard]] SolidAngles solid_angles(const DihedralAngles& theta);

@@ -70,6 +70,13 @@ struct QuantizeOptions {
   /// the coder's current models), D the squared error (or the shaping cost) relative to the
   /// squared distance of the two samples. 0 = off (nearest or shaped only).
   double rate_weight = 0.0;
+  /// Placement coding (.dafq 2.0, DAFQ.md 7.5; needs source positions, VPOS): tets in traversal
+  /// order, and for each tet that adds a vertex only the three angles on the edges of the face
+  /// it is glued by, range coded against what the edge sums leave; every other angle is the one
+  /// the constraints determine (the decoded field is consistent). `bits` sets the codebook
+  /// (2^bits samples evenly over (0, pi)); the encoder picks, of the indices around the source
+  /// angles, those that keep every tet positive and put the vertex nearest to its source.
+  bool placement = false;
 };
 
 /// Rate and quantization error of one group of angles.
@@ -95,6 +102,9 @@ struct QuantizeReport {
   std::vector<GroupReport> groups;
   bool reordered = false;        ///< the tets are coded (and decode) in traversal order
   bool shaped = false;           ///< indices chosen by noise shaping (else the nearest samples)
+  bool placement = false;        ///< placement coding (the decoded angles are those of decoded positions)
+  std::uint64_t n_raw_vertices = 0;  ///< placement: vertices sent as raw coordinates (components' first
+                                     ///< tets, and vertices no candidate could place with every tet positive)
   double encode_seconds = 0;
 };
 
@@ -107,7 +117,8 @@ struct Quantized {
 /// angles by the histogram codebook and the nearest-sample index of each (QANG; Sec. 5.5), with
 /// the options above. Source positions (vpos) are not stored: only the angles carry the
 /// geometry. The report gives the rates and the errors of the decoded angles. Deterministic.
-/// @throw dihedra::InvalidInput for bits outside 0..16 (closing context: 0..12), a field with
+/// @throw dihedra::InvalidInput for bits outside 0..16 (closing context: 0..12; placement: 1..16),
+///        placement without source positions or combined with options it does not use, a field with
 ///        prescriptions (ESUM, CANG, BNDS, FIXV, PLAB: not carried by .dafq 1.0), or a mesh that
 ///        is not a valid tet mesh (angles::build_topology)
 [[nodiscard]] Quantized quantize(const format::AngleField& field, const QuantizeOptions& options = {});

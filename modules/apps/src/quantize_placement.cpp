@@ -1,0 +1,350 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Placement coding (formats/DAFQ.md 7.5): three dihedral angles per added vertex, the rest
+// determined by the constraints. Sec. 5.5 of the paper names "dropping angles that the
+// constraints determine" as future work: a tet glued to decoded tets by a face has 3 degrees
+// of freedom left out of its 5 (shape), and a tet whose four vertices are decoded has none.
+#include "quantize_placement.hpp"
+#include "quantize_range_coder.hpp"
+
+#include <dihedra/angles/dihedral.hpp>
+#include <dihedra/apps/quantize.hpp>
+#include <dihedra/core/errors.hpp>
+#include <dihedra/core/local_edges.hpp>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <fmt/format.h>
+
+namespace dihedra::apps::detail {
+
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+/// The frame of face edge k (from face[k] to face[k+1]): unit direction u, the unit direction w
+/// in the face, normal to u, towards the third vertex, and the unit normal n towards the apex.
+struct EdgeFrame {
+  Vec origin, u, w, n;
+};
+
+std::optional<EdgeFrame> edge_frame(const std::array<Vec, 3>& face, int k) {
+  const Vec& a = face[static_cast<std::size_t>(k)];
+  const Vec& b = face[static_cast<std::size_t>((k + 1) % 3)];
+  const Vec& c = face[static_cast<std::size_t>((k + 2) % 3)];
+  const Vec normal = -(face[1] - face[0]).cross(face[2] - face[0]);
+  const Vec edge = b - a;
+  if (!(normal.norm() > 0) || !(edge.norm() > 0)) return std::nullopt;
+  EdgeFrame f{a, edge.normalized(), Vec::Zero(), normal.normalized()};
+  f.w = f.n.cross(f.u);  // in the face, normal to the edge; towards c for the face's orientation
+  if (f.w.dot(c - a) < 0) f.w = -f.w;
+  return f;
+}
+
+/// The dihedral angle on face edge k of the tet (face, x): the angle, about the edge, from the
+/// face's half-plane to the half-plane of x, in (-pi, pi] (negative: x below the face).
+double angle_at_edge(const EdgeFrame& f, const Vec& x) {
+  const Vec r = x - f.origin;
+  return std::atan2(r.dot(f.n), r.dot(f.w));
+}
+
+/// 6 sqrt 2 |V| / l_rms^3: 1 for the regular tet, 0 for a flat one; signed.
+double normalized_volume(const std::array<Vec, 4>& p) {
+  double squares = 0;
+  for (const auto& e : kEdgeVertices) squares += (p[static_cast<std::size_t>(e[0])] - p[static_cast<std::size_t>(e[1])]).squaredNorm();
+  const double l_rms = std::sqrt(squares / 6);
+  const double volume = (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]) / 6;
+  return l_rms > 0 ? 6 * std::numbers::sqrt2 * volume / (l_rms * l_rms * l_rms) : 0.0;
+}
+
+/// A placed tet must be at least this positive (normalized volume): a flat tet has no angles
+/// that flattening could keep.
+constexpr double kMinNormalizedVolume = 1e-6;
+
+/// Residual contexts: interior edges by how many tets of the wheel are still open (2, 3, 4+),
+/// boundary edges by 1 or more.
+constexpr int kContexts = 5;
+
+/// The state that encoder and decoder share: decoded positions, which vertices are known, and
+/// per edge the sum of the angles of its completed tets (tets whose four vertices are known).
+class Placer {
+public:
+  Placer(const TetIndices& T, const angles::Topology& topo, const std::vector<double>& codebook)
+      : T_(T), topo_(topo), codebook_(codebook), P_(Positions::Zero(topo.n_vertices, 3)),
+        known_(static_cast<std::size_t>(topo.n_vertices), 0), complete_(static_cast<std::size_t>(T.rows()), 0),
+        edge_sum_(static_cast<std::size_t>(topo.n_edges()), 0.0), edge_done_(static_cast<std::size_t>(topo.n_edges()), 0) {
+    vertex_tets_offsets_.assign(static_cast<std::size_t>(topo.n_vertices) + 1, 0);
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      for (int i = 0; i < 4; ++i) ++vertex_tets_offsets_[static_cast<std::size_t>(T(t, i)) + 1];
+    for (std::size_t v = 0; v + 1 < vertex_tets_offsets_.size(); ++v) vertex_tets_offsets_[v + 1] += vertex_tets_offsets_[v];
+    vertex_tets_.resize(static_cast<std::size_t>(vertex_tets_offsets_.back()));
+    std::vector<int> fill(vertex_tets_offsets_.begin(), vertex_tets_offsets_.end() - 1);
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      for (int i = 0; i < 4; ++i) vertex_tets_[static_cast<std::size_t>(fill[static_cast<std::size_t>(T(t, i))]++)] = static_cast<int>(t);
+  }
+
+  /// Local indices of the vertices of tet t not known yet.
+  std::vector<int> unknown(int t) const {
+    std::vector<int> out;
+    for (int i = 0; i < 4; ++i)
+      if (!known_[static_cast<std::size_t>(T_(t, i))]) out.push_back(i);
+    return out;
+  }
+  /// The decoded corners of the face of tet t opposite local vertex j.
+  std::array<Vec, 3> face(int t, int j) const {
+    const auto& fv = kFaceVertices[static_cast<std::size_t>(j)];
+    return {P_.row(T_(t, fv[0])).transpose(), P_.row(T_(t, fv[1])).transpose(), P_.row(T_(t, fv[2])).transpose()};
+  }
+  /// Column of face edge k of the face opposite local vertex j.
+  static int face_column(int j, int k) {
+    const auto& fv = kFaceVertices[static_cast<std::size_t>(j)];
+    return edge_column(fv[static_cast<std::size_t>(k)], fv[static_cast<std::size_t>((k + 1) % 3)]);
+  }
+  /// Prediction of the angle in (t, column): what the edge's sum (2 pi inside, about pi on a
+  /// smooth boundary, Sec. 2) leaves to each of its tets not yet completed.
+  std::uint32_t predicted_index(int t, int column, int* context) const {
+    const auto e = static_cast<std::size_t>(topo_.edge_of_angle(t, column));
+    const int open = topo_.wheel_offsets[e + 1] - topo_.wheel_offsets[e] - edge_done_[e];
+    const bool boundary = topo_.edge_on_boundary[e];
+    *context = boundary ? (open <= 1 ? 3 : 4) : (open <= 2 ? 0 : open == 3 ? 1 : 2);
+    const double total = boundary ? std::numbers::pi : 2 * std::numbers::pi;
+    const double share = (total - edge_sum_[e]) / std::max(open, 1);
+    return nearest_sample(codebook_, std::clamp(share, codebook_.front(), codebook_.back()));
+  }
+  /// Would x at vertex v keep every tet of v whose other vertices are known positive?
+  bool keeps_positive(int v, const Vec& x) const {
+    for (int k = vertex_tets_offsets_[static_cast<std::size_t>(v)]; k < vertex_tets_offsets_[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int t = vertex_tets_[static_cast<std::size_t>(k)];
+      std::array<Vec, 4> p;
+      bool others_known = true;
+      for (int i = 0; i < 4; ++i) {
+        const int u = T_(t, i);
+        if (u == v) { p[static_cast<std::size_t>(i)] = x; continue; }
+        others_known = others_known && known_[static_cast<std::size_t>(u)];
+        p[static_cast<std::size_t>(i)] = P_.row(u).transpose();
+      }
+      if (others_known && !(normalized_volume(p) > kMinNormalizedVolume)) return false;
+    }
+    return true;
+  }
+  /// Decode vertex v at x; every tet this completes adds its angles to its edges' sums.
+  void place(int v, const Vec& x) {
+    P_.row(v) = x.transpose();
+    known_[static_cast<std::size_t>(v)] = 1;
+    for (int k = vertex_tets_offsets_[static_cast<std::size_t>(v)]; k < vertex_tets_offsets_[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int t = vertex_tets_[static_cast<std::size_t>(k)];
+      if (complete_[static_cast<std::size_t>(t)] || !unknown(t).empty()) continue;
+      complete_[static_cast<std::size_t>(t)] = 1;
+      std::array<Vec, 4> p;
+      for (int i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = P_.row(T_(t, i)).transpose();
+      double theta[6];
+      (void)angles::tet_dihedral_angles(p, theta);
+      for (int c = 0; c < 6; ++c) {
+        const auto e = static_cast<std::size_t>(topo_.edge_of_angle(t, c));
+        edge_sum_[e] += theta[c];
+        ++edge_done_[e];
+      }
+    }
+  }
+  const Positions& positions() const { return P_; }
+  const std::vector<double>& codebook() const { return codebook_; }
+
+private:
+  const TetIndices& T_;
+  const angles::Topology& topo_;
+  const std::vector<double>& codebook_;
+  Positions P_;
+  std::vector<char> known_, complete_;
+  std::vector<double> edge_sum_;
+  std::vector<int> edge_done_;
+  std::vector<int> vertex_tets_offsets_, vertex_tets_;
+};
+
+/// The adaptive models of a placement stream (DAFQ.md 7.5).
+struct PlacementModels {
+  explicit PlacementModels(int bits) : residual(static_cast<std::size_t>(kContexts), BitTree(bits + 1)) {}
+  BitModel escape = kHalf;
+  std::vector<BitTree> residual;
+};
+
+void encode_raw(RangeEncoder& e, const Vec& x) {
+  for (int i = 0; i < 3; ++i) {
+    const auto u = std::bit_cast<std::uint64_t>(x[i]);
+    e.direct_bits(static_cast<std::uint32_t>(u >> 32), 32);
+    e.direct_bits(static_cast<std::uint32_t>(u), 32);
+  }
+}
+
+Vec decode_raw(RangeDecoder& d, const std::string& what) {
+  Vec x;
+  for (int i = 0; i < 3; ++i) {
+    const std::uint64_t hi = d.direct_bits(32), lo = d.direct_bits(32);
+    x[i] = std::bit_cast<double>(hi << 32 | lo);
+    if (!std::isfinite(x[i])) throw FormatError(fmt::format("{}: a raw vertex coordinate is not finite", what));
+  }
+  return x;
+}
+
+/// The apex that the indices q place over `face`.
+std::optional<Vec> apex_of(const Placer& placer, const std::array<Vec, 3>& face, const std::array<std::uint32_t, 3>& q) {
+  const auto& cb = placer.codebook();
+  return apex_from_angles(face, {cb[q[0]], cb[q[1]], cb[q[2]]});
+}
+
+/// Encoder's choice for the apex of tet t (local j) with source position p: the indices around
+/// the source angles that keep every completed tet positive and land nearest to p.
+std::optional<std::array<std::uint32_t, 3>> choose_indices(const Placer& placer, int v, const std::array<Vec, 3>& face,
+                                                           const Vec& p) {
+  const auto& cb = placer.codebook();
+  std::array<std::uint32_t, 3> q0{};
+  for (int k = 0; k < 3; ++k) {
+    const auto frame = edge_frame(face, k);
+    if (!frame) return std::nullopt;
+    q0[static_cast<std::size_t>(k)] = nearest_sample(cb, std::clamp(angle_at_edge(*frame, p), cb.front(), cb.back()));
+  }
+  const auto n = static_cast<std::int64_t>(cb.size());
+  std::optional<std::array<std::uint32_t, 3>> best;
+  double best_error = std::numeric_limits<double>::infinity();
+  for (int radius = 1; radius <= 2 && !best; ++radius)
+    for (int d0 = -radius; d0 <= radius; ++d0)
+      for (int d1 = -radius; d1 <= radius; ++d1)
+        for (int d2 = -radius; d2 <= radius; ++d2) {
+          if (radius == 2 && std::max({std::abs(d0), std::abs(d1), std::abs(d2)}) < 2) continue;  // tried at radius 1
+          const std::array<std::int64_t, 3> q{q0[0] + d0, q0[1] + d1, q0[2] + d2};
+          if (std::any_of(q.begin(), q.end(), [n](std::int64_t i) { return i < 0 || i >= n; })) continue;
+          const std::array<std::uint32_t, 3> qu{static_cast<std::uint32_t>(q[0]), static_cast<std::uint32_t>(q[1]), static_cast<std::uint32_t>(q[2])};
+          const auto x = apex_of(placer, face, qu);
+          if (!x || !placer.keeps_positive(v, *x)) continue;
+          const double error = (*x - p).squaredNorm();
+          if (error < best_error) best_error = error, best = qu;
+        }
+  return best;
+}
+
+} // namespace
+
+std::optional<Eigen::Vector3d> apex_from_angles(const std::array<Eigen::Vector3d, 3>& face, const std::array<double, 3>& alpha) {
+  // The apex lies on the plane through edge k that makes the angle alpha_k with the face: that
+  // plane contains the edge direction u and d = cos(alpha) w + sin(alpha) n, so its normal is u x d.
+  Eigen::Matrix3d M;
+  Vec r;
+  std::array<EdgeFrame, 3> frames;
+  std::array<Vec, 3> d;
+  for (int k = 0; k < 3; ++k) {
+    const auto f = edge_frame(face, k);
+    if (!f) return std::nullopt;
+    frames[static_cast<std::size_t>(k)] = *f;
+    const double a = alpha[static_cast<std::size_t>(k)];
+    d[static_cast<std::size_t>(k)] = std::cos(a) * f->w + std::sin(a) * f->n;
+    const Vec m = f->u.cross(d[static_cast<std::size_t>(k)]);
+    M.row(k) = m.transpose();
+    r[k] = m.dot(f->origin);
+  }
+  const Eigen::PartialPivLU<Eigen::Matrix3d> lu(M);
+  if (!(std::abs(lu.determinant()) > 1e-12)) return std::nullopt;
+  const Vec x = lu.solve(r);
+  if (!x.allFinite()) return std::nullopt;
+  // On the proper half of each plane: the side of d from the edge, not its continuation.
+  for (int k = 0; k < 3; ++k)
+    if (!((x - frames[static_cast<std::size_t>(k)].origin).dot(d[static_cast<std::size_t>(k)]) > 0)) return std::nullopt;
+  return x;
+}
+
+format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topology& topo, const Positions& V, int bits,
+                                         PlacementStats* stats) {
+  if (bits < 1 || bits > format::kMaxIndexBits) throw InvalidInput(fmt::format("quantize: placement needs bits in 1..16 (got {})", bits));
+  format::QuantizedAngles g;
+  g.selection = format::AngleSelection::all;
+  g.bits = static_cast<std::uint8_t>(bits);
+  g.coding = format::IndexCoding::placement;
+  g.codebook = format::placement_codebook(bits);
+  Placer placer(T, topo, g.codebook);
+  PlacementModels models(bits);
+  RangeEncoder enc;
+  PlacementStats s;
+  double squared_error = 0;
+  for (int t = 0; t < static_cast<int>(T.rows()); ++t) {
+    const std::vector<int> open = placer.unknown(t);
+    if (open.empty()) continue;
+    if (open.size() > 1) {  // the first tet of a component: its new vertices raw
+      for (const int i : open) {
+        encode_raw(enc, V.row(T(t, i)).transpose());
+        placer.place(T(t, i), V.row(T(t, i)).transpose());
+        ++s.n_seed_vertices;
+      }
+      continue;
+    }
+    const int j = open[0], v = T(t, j);
+    const Vec p = V.row(v).transpose();
+    const std::array<Vec, 3> face = placer.face(t, j);
+    const auto q = choose_indices(placer, v, face, p);
+    ++s.n_placed;
+    enc.bit(models.escape, q ? 0 : 1);
+    if (!q) {
+      encode_raw(enc, p);
+      placer.place(v, p);
+      ++s.n_escaped;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) {
+      int context = 0;
+      const std::uint32_t predicted = placer.predicted_index(t, Placer::face_column(j, k), &context);
+      models.residual[static_cast<std::size_t>(context)].encode(enc, zigzag(static_cast<std::int64_t>((*q)[static_cast<std::size_t>(k)]) - predicted));
+    }
+    g.n_indices += 3;
+    const Vec x = *apex_of(placer, face, *q);
+    squared_error += (x - p).squaredNorm();
+    placer.place(v, x);
+  }
+  g.stream = enc.finish();
+  s.rms_vertex_error = s.n_placed ? std::sqrt(squared_error / static_cast<double>(s.n_placed)) : 0.0;
+  if (stats) *stats = s;
+  return g;
+}
+
+Positions decode_placement(const format::QuantizedAngles& g, const TetIndices& T, const angles::Topology& topo,
+                           const std::string& what) {
+  const std::vector<double>& codebook = g.codebook;
+  Placer placer(T, topo, codebook);
+  PlacementModels models(g.bits);
+  RangeDecoder dec(g.stream.data(), g.stream.size(), what);
+  std::uint64_t n_indices = 0;
+  for (int t = 0; t < static_cast<int>(T.rows()); ++t) {
+    const std::vector<int> open = placer.unknown(t);
+    if (open.empty()) continue;
+    if (open.size() > 1) {
+      for (const int i : open) placer.place(T(t, i), decode_raw(dec, what));
+      continue;
+    }
+    const int j = open[0], v = T(t, j);
+    if (dec.bit(models.escape)) {
+      placer.place(v, decode_raw(dec, what));
+      continue;
+    }
+    std::array<std::uint32_t, 3> q{};
+    for (int k = 0; k < 3; ++k) {
+      int context = 0;
+      const std::uint32_t predicted = placer.predicted_index(t, Placer::face_column(j, k), &context);
+      const std::int64_t index = predicted + unzigzag(models.residual[static_cast<std::size_t>(context)].decode(dec));
+      if (index < 0 || index >= static_cast<std::int64_t>(codebook.size()))
+        throw FormatError(fmt::format("{}: tet {}: index {} is outside the codebook (0..{})", what, t, index, codebook.size() - 1));
+      q[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(index);
+    }
+    n_indices += 3;
+    if (n_indices > g.n_indices) throw FormatError(fmt::format("{}: more than n_indices = {} indices", what, g.n_indices));
+    const auto x = apex_of(placer, placer.face(t, j), q);
+    if (!x) throw FormatError(fmt::format("{}: tet {}: the decoded angles place no vertex (damaged stream)", what, t));
+    placer.place(v, *x);
+  }
+  dec.finish();
+  if (n_indices != g.n_indices) throw FormatError(fmt::format("{}: {} indices decoded, n_indices says {}", what, n_indices, g.n_indices));
+  return placer.positions();
+}
+
+} // namespace dihedra::apps::detail

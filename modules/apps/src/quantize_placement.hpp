@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Placement coding of a .dafq group (formats/DAFQ.md section 7.5, coding 2): the angles that
+// the constraints determine are not coded. Tets are visited in coding order; a tet glued by a
+// face to the decoded ones adds one vertex, and three dihedral angles (those on the edges of
+// that face) place it; every other angle follows from the positions so built, so the decoded
+// field is consistent (it meets every constraint of Sec. 2 up to rounding).
+#pragma once
+#include <dihedra/angles/topology.hpp>
+#include <dihedra/core/tet_mesh.hpp>
+#include <dihedra/format/compressed_field.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dihedra::apps::detail {
+
+/// The apex x of a tet over the face (a, b, c) (ordered as kFaceVertices orders the face
+/// opposite the apex, so the apex is on the side of -(b - a) x (c - a)) whose dihedral angles
+/// on the edges (a, b), (b, c), (c, a) are `alpha`: the point on the three half-planes that
+/// leave those edges at those angles to the face. None when the half-planes do not meet in one
+/// point on their proper sides.
+[[nodiscard]] std::optional<Eigen::Vector3d> apex_from_angles(const std::array<Eigen::Vector3d, 3>& face,
+                                                              const std::array<double, 3>& alpha);
+
+/// What the encoder did, for the report.
+struct PlacementStats {
+  std::uint64_t n_placed = 0;     ///< tets that added a vertex from three coded angles
+  std::uint64_t n_escaped = 0;    ///< of them, vertices sent raw because no candidate kept every tet positive
+  std::uint64_t n_seed_vertices = 0;  ///< raw vertices of the first tet of each component
+  double rms_vertex_error = 0;    ///< decoded against source positions, over the placed vertices
+};
+
+/// Placement group (selection all, coding 2) of the tets T, listed in the coding order, whose
+/// source positions are V. Chooses, for each placed vertex, of the codebook indices around
+/// its source angles the ones that keep every completed tet positive and land nearest to the
+/// source position (closed loop: the encoder runs the decoder, so errors do not accumulate).
+[[nodiscard]] format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topology& topology,
+                                                       const Positions& V, int bits, PlacementStats* stats = nullptr);
+
+/// The positions that a placement group decodes to (vertices in no tet stay at the origin).
+/// @throw dihedra::FormatError "WHAT: ..." on a damaged stream
+[[nodiscard]] Positions decode_placement(const format::QuantizedAngles& group, const TetIndices& T,
+                                         const angles::Topology& topology, const std::string& what);
+
+} // namespace dihedra::apps::detail
