@@ -256,7 +256,10 @@ PhaseOutcome GaussNewton::run_phase(Eigen::VectorXd& z, const DihedralAngles& ta
   const double lambda_max = 1e12;
   Eigen::VectorXd step;
   int small_decreases = 0;
-  while (out.iterations < s.max_iterations) {
+  // Already at the target to rounding (rms 1e-10 rad per angle; e.g. the consistent field of a
+  // placement-coded .dafq): relative decreases of a zero energy would run every iteration.
+  const double negligible = 1e-20 * static_cast<double>(target.size());
+  while (out.iterations < s.max_iterations && E > negligible) {
     assemble(target);
     rows_.update(H_);
     bool accepted = false;
