@@ -6,7 +6,9 @@
 // per stage, inverted tets, max / mean deviation of the boundary normals from their axes,
 // max |flattened - reconstructed| angle. Each run is a child process stopped after --timeout
 // seconds. The sphere rows end with the log-log slope of total time against tets.
-// Usage: polycube [--timeout S] [--no-dataset] [--no-spheres] [--sphere TETS ...]
+// --match S (repeatable) keeps the surfaces whose name contains S; --edit-only stops after
+// angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces).
+// Usage: polycube [--timeout S] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
 #include "test_support.hpp"
 
@@ -48,6 +50,8 @@ struct OutOfTime {
   double violation;
 };
 
+bool g_edit_only = false;  ///< --edit-only
+
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
 /// stops (OutOfTime, reported in the row) after `flatten_budget` seconds.
 Row run(const std::string& path, long target_tets, double flatten_budget) {
@@ -71,6 +75,11 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   r.patches = prep.n_patches;
   r.invalid_patches = prep.n_invalid_patches;
   r.tets = static_cast<int>(field.tets.rows());
+  if (g_edit_only) {
+    std::snprintf(r.error, sizeof r.error, "edit only: %d unresolved, %d relabelled, %d vertices added", prep.n_unresolved,
+                  prep.n_relabelled, prep.n_vertices_added);
+    return r;
+  }
   t = Clock::now();
   dihedra::flatten::Options fo;
   fo.immersion = dihedra::reconstruct::positions_for_flattening;
@@ -151,8 +160,11 @@ int main(int argc, char** argv) {
   int timeout = 120;
   bool dataset = true, spheres = true;
   std::vector<long> sizes;
+  std::vector<std::string> match;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--timeout") && i + 1 < argc) timeout = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--match") && i + 1 < argc) match.emplace_back(argv[++i]);
+    else if (!std::strcmp(argv[i], "--edit-only")) g_edit_only = true;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;
@@ -168,7 +180,11 @@ int main(int argc, char** argv) {
       std::vector<std::string> surfaces;
       for (const auto& e : std::filesystem::directory_iterator(*shared + "/surface")) {
         const auto ext = e.path().extension().string();
-        if (ext == ".off" || ext == ".obj" || ext == ".stl") surfaces.push_back(e.path().string());
+        const std::string stem = e.path().stem().string();
+        const bool wanted = match.empty() || std::any_of(match.begin(), match.end(), [&](const std::string& m) {
+          return stem.find(m) != std::string::npos;
+        });
+        if (wanted && (ext == ".off" || ext == ".obj" || ext == ".stl")) surfaces.push_back(e.path().string());
       }
       std::sort(surfaces.begin(), surfaces.end());
       for (const auto& s : surfaces) {

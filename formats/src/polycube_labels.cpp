@@ -3,23 +3,48 @@
 #include <dihedra/format/polycube_labels.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/file_io.hpp>
+#include <dihedra/core/local_edges.hpp>
 
 #include <Eigen/Geometry>
 #include <fmt/core.h>
 
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <string_view>
 
 namespace dihedra::format {
 
 namespace {
 constexpr std::array<const char*, 6> kNames{"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
 
-int parse_label(const std::string& word) {
+std::array<int, 3> sorted_key(int a, int b, int c) {
+  std::array<int, 3> k{a, b, c};
+  std::sort(k.begin(), k.end());
+  return k;
+}
+
+// The integer on line `line_no` of a .flags file, -1..5.
+int parse_flag(std::string_view line, const std::string& name, int line_no) {
+  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.remove_suffix(1);
+  while (!line.empty() && std::isspace(static_cast<unsigned char>(line.front()))) line.remove_prefix(1);
+  int value = 0;
+  const auto [end, ec] = std::from_chars(line.data(), line.data() + line.size(), value);
+  if (line.empty() || ec != std::errc() || end != line.data() + line.size())
+    throw FormatError(fmt::format("{}: line {}: expected one integer (-1 or a label 0..5), found '{}'", name, line_no,
+                                  std::string(line.substr(0, 40))));
+  if (value < -1 || value > 5)
+    throw FormatError(fmt::format("{}: line {}: flag {} is outside -1..5 (0..5 = +X -X +Y -Y +Z -Z, -1 = none)", name, line_no, value));
+  return value;
+}
+} // namespace
+
+int parse_axis_label(const std::string& word) {
   std::string w = word;
   std::transform(w.begin(), w.end(), w.begin(), [](unsigned char ch) { return static_cast<char>(std::toupper(ch)); });
   for (int k = 0; k < 6; ++k)
@@ -27,13 +52,6 @@ int parse_label(const std::string& word) {
   if (w.size() == 1 && w[0] >= '0' && w[0] <= '5') return w[0] - '0';
   return -1;
 }
-
-std::array<int, 3> sorted_key(int a, int b, int c) {
-  std::array<int, 3> k{a, b, c};
-  std::sort(k.begin(), k.end());
-  return k;
-}
-} // namespace
 
 const char* axis_label_name(int label) { return label >= 0 && label < 6 ? kNames[label] : "?"; }
 
@@ -63,7 +81,7 @@ LabelFile parse_label_file(const std::string& text, const std::string& name) {
     const int this_form = w.size() == 1 ? 1 : 3;
     if (form && form != this_form) fail("mixes bare labels and 'a b c LABEL' lines (use one form per file)");
     form = this_form;
-    const int label = parse_label(w.back());
+    const int label = parse_axis_label(w.back());
     if (label < 0) fail(fmt::format("unknown label '{}' (expected +X -X +Y -Y +Z -Z or 0..5)", w.back()));
     if (form == 1) {
       out.labels.push_back(label);
@@ -126,6 +144,67 @@ std::vector<FaceLabel> labels_for_boundary(const LabelFile& file, const TetIndic
     out.push_back({F(f, 0), F(f, 1), F(f, 2), t.label});
   }
   return out;
+}
+
+std::vector<FaceLabel> parse_facet_flags(const std::string& text, const Positions& V, const TetIndices& T,
+                                         const std::string& name) {
+  std::vector<int> flags;
+  flags.reserve(static_cast<std::size_t>(4 * T.rows()));
+  std::vector<int> line_of;  // line number of each flag
+  line_of.reserve(flags.capacity());
+  std::string_view rest(text);
+  for (int line_no = 1; !rest.empty(); ++line_no) {
+    const auto nl = rest.find('\n');
+    const std::string_view line = rest.substr(0, nl);
+    rest = nl == std::string_view::npos ? std::string_view() : rest.substr(nl + 1);
+    if (line.find_first_not_of(" \t\r") == std::string_view::npos) continue;  // blank
+    if (flags.size() == static_cast<std::size_t>(4 * T.rows()))
+      throw FormatError(fmt::format("{}: line {}: more than 4 flags per tet ({} tets)", name, line_no, T.rows()));
+    flags.push_back(parse_flag(line, name, line_no));
+    line_of.push_back(line_no);
+  }
+  if (flags.size() != static_cast<std::size_t>(4 * T.rows()))
+    throw FormatError(fmt::format("{}: {} flags for {} tets (expected 4 per tet)", name, flags.size(), T.rows()));
+  std::vector<std::pair<int, int>> boundary;  // (tet, local face)
+  (void)boundary_faces(T, &boundary);
+  std::vector<char> on_boundary(flags.size(), 0);
+  for (const auto& [t, k] : boundary) on_boundary[static_cast<std::size_t>(4 * t + k)] = 1;
+  std::vector<FaceLabel> out;
+  for (std::size_t i = 0; i < flags.size(); ++i) {
+    const int t = static_cast<int>(i / 4), k = static_cast<int>(i % 4);
+    Eigen::Vector3i f(T(t, kFaceVertices[k][0]), T(t, kFaceVertices[k][1]), T(t, kFaceVertices[k][2]));
+    if (flags[i] < 0 && on_boundary[i])
+      throw FormatError(fmt::format("{}: line {}: boundary facet {} {} {} (tet {}, facet {}) is unflagged", name, line_of[i],
+                                    f[0], f[1], f[2], t, k));
+    if (flags[i] < 0) continue;
+    if (!on_boundary[i])
+      throw FormatError(fmt::format("{}: line {}: facet {} of tet {} is flagged but is not a boundary facet", name, line_of[i], k, t));
+    // Outward: away from the tet's fourth vertex (whatever the tet's orientation).
+    const Eigen::Vector3d a = V.row(f[0]).transpose(), b = V.row(f[1]).transpose(), c = V.row(f[2]).transpose();
+    if ((b - a).cross(c - a).dot(V.row(T(t, k)).transpose() - a) > 0) std::swap(f[1], f[2]);
+    out.push_back({f[0], f[1], f[2], flags[i]});
+  }
+  return out;
+}
+
+std::vector<FaceLabel> read_facet_flags(const std::string& path, const Positions& V, const TetIndices& T) {
+  InputFile file(path);
+  std::stringstream all;
+  all << file.stream().rdbuf();
+  return parse_facet_flags(all.str(), V, T, file.display_name());
+}
+
+int take_signs_from_normals(const Positions& V, std::vector<FaceLabel>& labels) {
+  int changed = 0;
+  for (auto& l : labels) {
+    const Eigen::Vector3d a = V.row(l.a).transpose();
+    const double along = (V.row(l.b).transpose() - a).cross(V.row(l.c).transpose() - a)[l.label / 2];
+    if (along == 0) continue;
+    const int label = 2 * (l.label / 2) + (along > 0 ? 0 : 1);
+    changed += label != l.label;
+    l.label = label;
+  }
+  return changed;
 }
 
 } // namespace dihedra::format

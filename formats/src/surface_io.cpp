@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Triangle surfaces: Wavefront .obj, Geomview .off, .stl (ASCII and binary). Polygons are
 // fan-split (v0, vi, vi+1). OBJ groups (g/o) become per-triangle labels, numbered in the order
-// in which their first face appears. STL repeats vertices per facet; identical positions are
-// merged exactly (bit for bit, with -0 = +0).
+// in which their first face appears; label_names keeps each label's group name. STL repeats
+// vertices per facet; identical positions are merged exactly (bit for bit, with -0 = +0).
 #include "mesh_formats.hpp"
 #include "scanner.hpp"
 
@@ -51,6 +51,7 @@ TriangleMesh read_obj(std::string_view data, const std::string& name) {
   Fields f;
   SurfaceBuilder out;
   std::unordered_map<std::string, int> group_of_name; // g/o statement name -> group id
+  std::vector<std::string> group_names;                // group id -> name
   std::vector<int> label_of_group;                     // group id -> label, -1 until its first face
   int group = -1;                                      // -1: faces before any g/o
   int default_label = -1;
@@ -79,24 +80,33 @@ TriangleMesh read_obj(std::string_view data, const std::string& name) {
     } else if (kw == "g" || kw == "o") {
       std::string key; // the rest of the line: names may hold blanks
       if (f.size() > 1) key.assign(f[1].data(), f[f.size() - 1].data() + f[f.size() - 1].size());
-      const auto [it, added] = group_of_name.emplace(std::move(key), static_cast<int>(label_of_group.size()));
-      if (added) label_of_group.push_back(-1);
+      const auto [it, added] = group_of_name.emplace(key, static_cast<int>(label_of_group.size()));
+      if (added) {
+        label_of_group.push_back(-1);
+        group_names.push_back(std::move(key));
+      }
       group = it->second;
       any_group = true;
     }
     // vt, vn, vp, usemtl, mtllib, s, l, p and the rest do not shape the surface.
   }
+  std::vector<std::string> names;  // label -> its group's name
   if (any_group) {
     // Labels in order of first appearance of a group's faces (unnamed leading faces included).
     int next = 0;
     out.labels.resize(face_group.size());
     for (size_t t = 0; t < face_group.size(); ++t) {
       int& label = face_group[t] < 0 ? default_label : label_of_group[static_cast<size_t>(face_group[t])];
-      if (label < 0) label = next++;
+      if (label < 0) {
+        label = next++;
+        names.push_back(face_group[t] < 0 ? std::string() : group_names[static_cast<size_t>(face_group[t])]);
+      }
       out.labels[t] = label;
     }
   }
-  return out.finish(in);
+  TriangleMesh mesh = out.finish(in);
+  mesh.label_names = std::move(names);
+  return mesh;
 }
 
 TriangleMesh read_off(std::string_view data, const std::string& name) {

@@ -368,6 +368,7 @@ f 1/1/1 2/1/1 4/1/1 3/1/1
   CHECK(s.F == F);
   // Faces before any group form the first label; "top" reappears with its first label.
   CHECK(s.labels == std::vector<int>{0, 1, 2, 1, 1});
+  CHECK(s.label_names == std::vector<std::string>{"", "top", "other"});  // by label; "" = before any group
   CHECK(read_surface_text("nogroup.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").labels.empty());
 }
 

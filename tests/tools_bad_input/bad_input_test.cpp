@@ -245,6 +245,8 @@ std::vector<Row> make_table(const Fixture& f) {
     fix_header_crc(b);
     const std::string name = fmt::format("major{}.daf", major);
     add_for(rows, fields, fmt::format(".daf version {}.x", major), f.put(name, b), "version");
+  }
+  for (const std::uint16_t major : {0, 3}) {  // .dafq: 1.x and 2.x are known
     Bytes q = f.dafq_bytes;
     daf::set_u16(q, 8, major);
     fix_header_crc(q);
@@ -297,6 +299,12 @@ std::vector<Row> make_table(const Fixture& f) {
   for (const auto& [name, text] : bad_meshes) add_for(rows, meshes, name, f.put(name, text), name);
   const std::string face3 = f.put("face_3_tets.mesh", medit(six, {{1, 2, 3, 4}, {1, 3, 2, 5}, {1, 2, 3, 6}}));
   rows.push_back({"non-manifold face (3 tets)", "mesh2angles", m2a + " -q " + face3 + " -o {OUT}", "not a manifold", "out.daf"});
+  // Per-tet facet flags (.flags, formats/POLYCUBE_LABELS.md): a value outside -1..5, too few.
+  const std::string one_tet = f.put("one_tet.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{1, 2, 3, 4}}));
+  rows.push_back({"facet flag 9", "mesh2angles", m2a + " -q " + one_tet + " --labels " + f.put("nine.flags", "0\n3\n1\n9\n") + " -o {OUT}",
+                  "nine.flags: line 4: flag 9", "out.daf"});
+  rows.push_back({"3 facet flags for 1 tet", "mesh2angles", m2a + " -q " + one_tet + " --labels " + f.put("three.flags", "0\n3\n1\n") + " -o {OUT}",
+                  "three.flags: 3 flags for 1 tets", "out.daf"});
   // Two tets sharing only an edge, and two apart: angles exist, a reconstruction does not.
   const std::string edge_only = f.put("edge_only.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0}, {0, 0, -1}}, {{1, 2, 3, 4}, {1, 2, 5, 6}}));
   const std::string apart = f.put("apart.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}, {5, 0, 1}}, {{1, 2, 3, 4}, {5, 6, 7, 8}}));
@@ -360,6 +368,8 @@ std::vector<Row> make_table(const Fixture& f) {
       {"angles-quantize", quantize + " -q " + f.daf + " --bits 17 -o {OUT}", "--bits"},
       {"angles-quantize", quantize + " -q " + f.daf + " --context sideways -o {OUT}", "--context"},
       {"angles-quantize", quantize + " -q " + f.daf + " --order random -o {OUT}", "--order"},
+      {"angles-quantize", quantize + " -q " + f.daf + " --placement --bits 0 -o {OUT}", "bits >= 1"},
+      {"angles-quantize", quantize + " -q " + f.daf + " --placement --boundary-bits 3 -o {OUT}", "does not combine"},
       {"mesh-generate", generate + " -q cube --cells 0 -o {OUT}", "--cells"},
       {"mesh-generate", generate + " -q bar --tets 3 -o {OUT}", "--tets"},
       {"mesh-generate", generate + " -q rotate-part " + f.mesh + " --axis 1,2 -o {OUT}", "--axis"},

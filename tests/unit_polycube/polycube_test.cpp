@@ -21,7 +21,9 @@
 
 #include <Eigen/Geometry>
 #include <doctest/doctest.h>
+#include <fmt/core.h>
 
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
@@ -365,4 +367,144 @@ TEST_CASE("polycube pipeline as a user runs it: mesh2angles --labels | angles-ed
   REQUIRE(test::run_command(test::tool("mesh2angles") + " " + sphere + " --labels " + dir + "/bad.labels -o " + dir + "/bad.daf", &log) == 2);
   CHECK(log.find("bad.labels: line 2: unknown label '+Q'") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir + "/bad.daf"));
+}
+
+namespace {
+// A box surface as an OBJ with one group per side, named by the side's axis (+X ... -Z) in the
+// box's own frame, the box turned by `turn_deg` about z (so that, past 45 degrees, a side's
+// nearest axis is not its group's: only the groups give these labels).
+std::string box_obj(double turn_deg, const char* odd_group = nullptr) {
+  const TetMesh box = apps::box_mesh(3, 3, 3, Eigen::Vector3d::Constant(-1), Eigen::Vector3d::Ones());
+  const TriIndices F = boundary_faces(box.T);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(turn_deg * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::string text = "# box, one group per side\n";
+  for (Eigen::Index v = 0; v < box.V.rows(); ++v) {
+    const Eigen::Vector3d p = R * box.V.row(v).transpose();
+    text += fmt::format("v {:.17g} {:.17g} {:.17g}\n", p.x(), p.y(), p.z());
+  }
+  std::array<std::string, 6> groups;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = box.V.row(F(f, 0)), b = box.V.row(F(f, 1)), c = box.V.row(F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    Eigen::Index axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    const int label = static_cast<int>(2 * axis + (n[axis] < 0 ? 1 : 0));
+    groups[label] += fmt::format("f {} {} {}\n", F(f, 0) + 1, F(f, 1) + 1, F(f, 2) + 1);
+  }
+  for (int l = 0; l < 6; ++l)
+    text += fmt::format("g {}\n{}", odd_group && l == 2 ? odd_group : format::axis_label_name(l), groups[l]);
+  return text;
+}
+} // namespace
+
+#ifdef DIHEDRA_WITH_TETGEN
+TEST_CASE("polycube: OBJ groups named by axis are the labels (mesh2angles | angles-edit polycube | ... | angles2mesh)") {
+  if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
+    MESSAGE("skipped: the tools are not built");
+    return;
+  }
+  const std::string dir = test::temp_dir() + "/groups";
+  std::filesystem::create_directories(dir);
+  test::spit(dir + "/box.obj", box_obj(50));
+  // Read back: the groups are +X ... -Z, and past 45 degrees they differ from the nearest axes.
+  const TriangleMesh surface = format::read_surface(dir + "/box.obj");
+  REQUIRE(surface.label_names == std::vector<std::string>{"+X", "-X", "+Y", "-Y", "+Z", "-Z"});
+  int differ = 0;
+  for (Eigen::Index f = 0; f < surface.F.rows(); ++f) {
+    const Eigen::Vector3d a = surface.V.row(surface.F(f, 0)), b = surface.V.row(surface.F(f, 1)), c = surface.V.row(surface.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    Eigen::Index axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    differ += surface.labels[f] != static_cast<int>(2 * axis + (n[axis] < 0 ? 1 : 0));
+  }
+  CHECK(differ > surface.F.rows() / 2);  // the four sides around z
+  const std::string cmd = test::tool("mesh2angles") + " " + dir + "/box.obj | " + test::tool("angles-edit") +
+                          " -q polycube --write-labels " + dir + "/used.labels --stats " + dir + "/edit.json | " +
+                          test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q --stats " + dir +
+                          "/rec.json -o " + dir + "/cube.mesh";
+  std::string log;
+  REQUIRE(test::run_command("bash -o pipefail -c '" + cmd + "'", &log) == 0);
+  CHECK(log.find("polycube labels from the 6 OBJ groups") != std::string::npos);
+  CHECK(test::slurp(dir + "/edit.json").find("\"source\": \"field\"") != std::string::npos);
+  CHECK(test::slurp(dir + "/rec.json").find("\"inverted\": 0") != std::string::npos);
+  const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
+  CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
+  const auto used = format::labels_for_boundary(format::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
+  CHECK(used.size() == static_cast<std::size_t>(surface.F.rows()));
+  // Every output normal points to its group's axis (the nearest axes would be 50 degrees off).
+  CHECK(apps::normal_deviation(cube.V, cube.T, used).max_deg < 1.0);
+
+  // A group without an axis name: ignored by default (automatic labels), an error with --group-labels yes.
+  test::spit(dir + "/odd.obj", box_obj(0, "top"));
+  REQUIRE(test::run_command(test::tool("mesh2angles") + " " + dir + "/odd.obj -o " + dir + "/odd.daf", &log) == 0);
+  CHECK(log.find("OBJ groups") == std::string::npos);
+  CHECK(format::read_angle_field(dir + "/odd.daf").face_labels.empty());
+  CHECK(test::run_command(test::tool("mesh2angles") + " " + dir + "/odd.obj --group-labels yes -o " + dir + "/odd2.daf", &log) != 0);
+  CHECK(log.find("odd.obj: --group-labels yes: OBJ group 'top' is not an axis name") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/odd2.daf"));
+}
+#endif
+
+TEST_CASE("polycube .flags: per-tet facet flags, the sign from the outward normal, errors name the line") {
+  // Two tets on the triangle 0 1 2: tet 0 = (0 1 2 3) above it, tet 1 = (0 2 1 4) below.
+  Positions V(5, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0.2, 0.2, -1;
+  TetIndices T(2, 4);
+  T << 0, 1, 2, 3, 0, 2, 1, 4;
+  // Facet k of a tet: {1,2,3} {0,3,2} {0,1,3} {0,2,1}; the shared facet is tet 0's k = 3 and tet 1's k = 3.
+  const std::string good = "1\n1\n3\n-1\n\n5\n1\n0\n-1\n";
+  const auto flags = format::parse_facet_flags(good, V, T, "t.flags");
+  REQUIRE(flags.size() == 6);
+  CHECK(flags[0].label == 1);
+  CHECK(flags[3].label == 5);
+  // Outward: away from the fourth vertex of the tet.
+  for (const auto& l : flags) {
+    const Eigen::Vector3d a = V.row(l.a), n = (V.row(l.b) - V.row(l.a)).transpose().cross((V.row(l.c) - V.row(l.a)).transpose());
+    const Eigen::Vector3d centre = (V.row(0) + V.row(1) + V.row(2) + V.row(3) + V.row(4)).transpose() / 5;
+    CHECK(n.dot(a - centre) > 0);  // the two tets form a convex solid
+  }
+  // Sign from the normal, the axis kept: tet 0's {1,2,3} faces +x+y+z, flagged -X -> +X; tet 1's
+  // {0,1,3} = 0 2 4 faces -x-0.2z, flagged +X -> -X; the others agree with their normals (or
+  // have a zero component along the axis: kept).
+  auto signed_labels = flags;
+  CHECK(format::take_signs_from_normals(V, signed_labels) == 2);
+  CHECK(signed_labels[0].label == 0);
+  CHECK(signed_labels[5].label == 1);
+  for (std::size_t i : {1, 2, 3, 4}) CHECK(signed_labels[i].label == flags[i].label);
+  const auto message = [&](const std::string& text) {
+    try {
+      (void)format::parse_facet_flags(text, V, T, "t.flags");
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK(message("0\n1\n3\n-1\n5\n1\nx\n-1\n").find("t.flags: line 7: expected one integer") == 0);
+  CHECK(message("0\n1\n3\n-1\n5\n1\n6\n-1\n").find("t.flags: line 7: flag 6 is outside -1..5") == 0);
+  CHECK(message("0\n1\n3\n-1\n5\n1\n2\n") == "t.flags: 7 flags for 2 tets (expected 4 per tet)");
+  CHECK(message(good + "0\n").find("t.flags: line 10: more than 4 flags per tet") == 0);
+  CHECK(message("0\n1\n3\n2\n5\n1\n2\n-1\n").find("t.flags: line 4: facet 3 of tet 0 is flagged but is not a boundary") == 0);
+  CHECK(message("0\n-1\n3\n-1\n5\n1\n2\n-1\n").find("t.flags: line 2: boundary facet") == 0);
+}
+
+TEST_CASE("polycube .flags of ../shared/data: S1 (genus 3), every boundary facet, the sign caveat of the data README") {
+  const auto shared = test::shared_data();
+  const std::string mesh_path = shared ? *shared + "/polycube/s1_polycube_114k.mesh" : "";
+  if (!shared || !std::filesystem::exists(mesh_path)) {
+    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no polycube/s1_polycube_114k.mesh");
+    return;
+  }
+  const TetMesh mesh = format::read_tet_mesh(mesh_path);
+  auto labels = format::read_facet_flags(*shared + "/polycube/s1_polycube_114k.flags", mesh.V, mesh.T);
+  CHECK(static_cast<Eigen::Index>(labels.size()) == boundary_faces(mesh.T).rows());
+  const int changed = format::take_signs_from_normals(mesh.V, labels);
+  MESSAGE("S1: " << labels.size() << " flagged facets, " << changed << " signs changed by the outward normal");
+  CHECK(changed > static_cast<int>(labels.size()) * 99 / 100);  // the README: inward (20913 of 20920 on the nearest axis)
+  // After the fix, nearly every facet's normal is within 45 degrees of its label's axis.
+  int close = 0;
+  for (const auto& l : labels) {
+    const Eigen::Vector3d n = (mesh.V.row(l.b) - mesh.V.row(l.a)).transpose().cross((mesh.V.row(l.c) - mesh.V.row(l.a)).transpose());
+    close += n.normalized().dot(format::axis_of_label(l.label)) > std::sqrt(0.5);
+  }
+  CHECK(close > static_cast<int>(labels.size()) * 99 / 100);
 }

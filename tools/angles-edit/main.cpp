@@ -65,8 +65,9 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   std::vector<format::FaceLabel> labels;
   if (!labels_path.empty()) labels = format::labels_for_boundary(format::read_label_file(labels_path), field.tets, labels_path);
   const apps::PolycubeReport r = apps::prepare_polycube(field, labels, opt);
-  cli::note("polycube: labels {} ({} boundary triangles, {} relabelled by the cleanup), {} patches", r.label_source,
-            r.n_boundary_faces, r.n_relabelled, r.n_patches);
+  cli::note("polycube: labels {} ({} boundary triangles, {} relabelled by the cleanup{}), {} patches", r.label_source,
+            r.n_boundary_faces, r.n_relabelled,
+            r.n_label_tries > 1 ? fmt::format("; {} frames and smoothing weights tried", r.n_label_tries) : "", r.n_patches);
   cli::note("polycube: splits {} flat tet, {} face on a line, {} corner edge, {} edge sum: {} vertices, {} tets added",
             r.n_split_flat_tet, r.n_split_line_face, r.n_split_corner_edge, r.n_split_edge_sum, r.n_vertices_added, r.n_tets_added);
   cli::note("polycube: boundary edges {} flat (pi), {} convex (pi/2), {} concave (3pi/2); theta_b {:.4f} rad", r.n_flat_edges,
@@ -86,6 +87,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("labels.source", r.label_source);
   st.set("labels.boundary_faces", r.n_boundary_faces);
   st.set("labels.relabelled", r.n_relabelled);
+  st.set("labels.tries", r.n_label_tries);
   st.set("labels.patches", r.n_patches);
   st.set("labels.invalid_patches", r.n_invalid_patches);
   st.set("splits.flat_tet", r.n_split_flat_tet);

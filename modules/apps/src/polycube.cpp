@@ -253,6 +253,52 @@ std::vector<char> bad_turning(const Surface& s, const std::vector<int>& lab, con
   return bad;
 }
 
+// Smoothing of the nearest-axis labels before the cleanup (automatic labels only; the paper
+// takes labels as input, Sec. 5.1): iterated conditional modes on the energy
+//   sum_f (1 - n_f . axis(l_f)) + weight * sum_{edges e, labels differ} |e| / mean |e|,
+// with each edge between opposite labels counted 4 times over, the compactness term of
+// graph-cut polycube labellings (e.g. PolyCut, Livesu et al. 2013). It removes the teeth and
+// islands that the noise of an organic surface gives the nearest axis; returns the relabellings.
+int smooth_labels(const Surface& s, const Positions& V, std::vector<int>& lab, double weight, int max_sweeps) {
+  const int nf = static_cast<int>(lab.size());
+  if (weight <= 0) return 0;
+  const auto N = face_normals(s, V);
+  std::vector<std::array<double, 3>> len(nf);
+  double mean = 0;
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      len[f][k] = (V.row(s.F(f, k)) - V.row(s.F(f, (k + 1) % 3))).norm();
+      mean += len[f][k] / (3.0 * nf);
+    }
+  int total = 0;
+  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
+    int changed = 0;
+    for (int f = 0; f < nf; ++f) {
+      const Eigen::Vector3d n = N[f].normalized();
+      int best = lab[f];
+      double best_cost = std::numeric_limits<double>::infinity();
+      for (int l = 0; l < 6; ++l) {
+        double cost = 1 - n.dot(format::axis_of_label(l));
+        for (int k = 0; k < 3; ++k) {
+          const int g = lab[s.adj[f][k]];
+          if (g != l) cost += weight * len[f][k] / mean * (opposite(g, l) ? 4 : 1);
+        }
+        if (cost < best_cost - 1e-12) {
+          best_cost = cost;
+          best = l;
+        }
+      }
+      if (best != lab[f]) {
+        lab[f] = best;
+        ++changed;
+      }
+    }
+    total += changed;
+    if (!changed) break;
+  }
+  return total;
+}
+
 /// Label cleanup; returns the number of face relabellings.
 int cleanup(const Surface& s, const Positions& V, std::vector<int>& lab, const PolycubeOptions& o) {
   const int nf = static_cast<int>(lab.size());
@@ -537,6 +583,72 @@ int longest_free_edge(const Splitter& sp, const std::vector<int>& verts, const s
   return best >= 0;
 }
 
+// Defects of a labelling that no polycube realizes: patches whose boundary cannot be an
+// axis-aligned polygon (turning number, parallel consecutive sides), patches with fewer than
+// four neighbours, and fewer than six patches in all (a genus-0 polycube has at least a cube's).
+int labelling_defects(const Surface& s, const Positions& V, const std::vector<int>& lab) {
+  const Patches P = find_patches(s, lab);
+  const auto turning = bad_turning(s, lab, P, pair_turns(s, V, lab, P));
+  int defects = static_cast<int>(std::count(turning.begin(), turning.end(), 1));
+  std::vector<std::vector<int>> nb(P.count());
+  for (int f = 0; f < static_cast<int>(lab.size()); ++f)
+    for (const int g : s.adj[f])
+      if (P.of_face[g] != P.of_face[f]) nb[P.of_face[f]].push_back(P.of_face[g]);
+  for (auto& n : nb) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+    defects += n.size() < 4;
+  }
+  return defects + (P.count() < 6 ? 100 : 0);
+}
+
+// The frames tried for automatic labels: the polycube's axes are free (a rotated polycube is
+// one too), and the nearest-axis labels of an organic surface, cleaned up, are valid in some
+// frames and not in others. The identity first, then turns about one axis, then about several.
+std::vector<Eigen::Matrix3d> label_frames(int count) {
+  std::vector<Eigen::Matrix3d> out{Eigen::Matrix3d::Identity()};
+  const auto turn = [](double x, double y, double z) {
+    return (Eigen::AngleAxisd(z * kPi / 180, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(y * kPi / 180, Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(x * kPi / 180, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  };
+  for (const double a : {30.0, 45.0, 15.0, 60.0})
+    for (int axis = 0; axis < 3; ++axis) out.push_back(turn(axis == 0 ? a : 0, axis == 1 ? a : 0, axis == 2 ? a : 0));
+  for (const double a : {20.0, 35.0, 10.0})
+    out.push_back(turn(a, a, a)), out.push_back(turn(a, -a, 2 * a)), out.push_back(turn(-2 * a, a, a));
+  out.resize(std::min<std::size_t>(out.size(), static_cast<std::size_t>(std::max(count, 1))));
+  return out;
+}
+
+// Automatic labels: in each frame (label_frames) and for each smoothing weight, the nearest axis
+// of every triangle, smoothed (smooth_labels) and cleaned up (cleanup); the first labelling
+// without defects (labelling_defects) is kept, else the one with the fewest.
+std::vector<int> automatic_labels(const Surface& s, const Positions& V, const PolycubeOptions& o, PolycubeReport& report) {
+  const auto N = face_normals(s, V);
+  const int nf = static_cast<int>(s.F.rows());
+  std::vector<int> best;
+  int best_defects = std::numeric_limits<int>::max();
+  std::vector<double> weights{o.smoothing};
+  for (const double w : {0.5 * o.smoothing, 2 * o.smoothing})
+    if (o.smoothing > 0) weights.push_back(w);
+  for (const auto& R : label_frames(o.max_label_frames)) {
+    for (const double w : weights) {
+      ++report.n_label_tries;
+      std::vector<int> lab(nf);
+      for (int f = 0; f < nf; ++f) lab[f] = nearest_axis(R.transpose() * N[f]);
+      int relabelled = smooth_labels(s, V, lab, w, o.max_smoothing_sweeps);
+      relabelled += cleanup(s, V, lab, o);
+      const int defects = labelling_defects(s, V, lab);
+      if (defects < best_defects) {
+        best_defects = defects;
+        best = std::move(lab);
+        report.n_relabelled = relabelled;
+      }
+      if (best_defects == 0) return best;
+    }
+  }
+  return best;
+}
+
 } // namespace
 
 PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& given,
@@ -565,12 +677,10 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
       if (lab[f] < 0)
         throw InvalidInput(fmt::format("polycube: boundary triangle {} {} {} has no label ({} of {} labelled)", s.F(f, 0),
                                        s.F(f, 1), s.F(f, 2), source.size(), nf));
+    if (options.cleanup_given_labels) report.n_relabelled = cleanup(s, *field.positions, lab, options);
   } else {
-    const auto N = face_normals(s, *field.positions);
-    for (int f = 0; f < nf; ++f) lab[f] = nearest_axis(N[f]);
+    lab = automatic_labels(s, *field.positions, options, report);
   }
-  if (report.label_source == "automatic" || options.cleanup_given_labels)
-    report.n_relabelled = cleanup(s, *field.positions, lab, options);
 
   // Combinatorial corrections: split until no tet, face or edge is forced to degenerate.
   Splitter sp(*field.positions, field.tets);

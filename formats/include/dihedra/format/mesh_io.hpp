@@ -38,7 +38,8 @@ void write_tet_mesh(const std::string& path, const TetMesh& mesh, const WriteOpt
 /// Write to a stream in a text or binary tet format (stdout use).
 void write_tet_mesh(std::ostream& out, const TetMesh& mesh, TetFormat format, const WriteOptions& options = {});
 
-/// Read a closed triangle surface: .obj (groups become labels), .off, .stl (ASCII/binary).
+/// Read a closed triangle surface: .obj (groups become labels, their names label_names), .off,
+/// .stl (ASCII/binary).
 /// Polygons are fan-split into triangles. @throw FormatError, IoError
 [[nodiscard]] TriangleMesh read_surface(const std::string& path);
 

@@ -14,6 +14,9 @@ namespace dihedra::format {
 [[nodiscard]] const char* axis_label_name(int label);
 /// Unit vector of label 0..5.
 [[nodiscard]] Eigen::Vector3d axis_of_label(int label);
+/// The label a word names: +X -X +Y -Y +Z -Z (case-insensitive) or a digit 0..5 (the PLAB
+/// codes), the spellings of a label side file; -1 for anything else. Also used for OBJ group names.
+[[nodiscard]] int parse_axis_label(const std::string& word);
 
 /// A polycube label side file (formats/POLYCUBE_LABELS.md). Either every line is a bare label
 /// (line i labels triangle i) or every line is "a b c LABEL" (the triangle by its vertex ids).
@@ -36,5 +39,21 @@ void write_label_file(const std::string& path, const std::vector<FaceLabel>& lab
 ///        not a boundary face, or a face is labelled twice; `name` starts the message.
 [[nodiscard]] std::vector<FaceLabel> labels_for_boundary(const LabelFile& file, const TetIndices& T,
                                                                 const std::string& name);
+
+/// Per-tet facet flags (.flags, formats/POLYCUBE_LABELS.md): one integer per line, 4 per tet in
+/// the order of `T`, facet k of a tet being its local face kFaceVertices[k] = {1,2,3}, {0,3,2},
+/// {0,1,3}, {0,2,1}; 0..5 = +X -X +Y -Y +Z -Z, -1 = unflagged. Returns one entry per flagged facet,
+/// the triangle oriented away from its tet's fourth vertex (outward), the label as in the file.
+/// @throw dihedra::FormatError "NAME: line N: problem" (not one integer, a value outside -1..5,
+///        fewer or more than 4 per tet, a flagged interior facet) or "NAME: ..." for an
+///        unflagged boundary facet.
+[[nodiscard]] std::vector<FaceLabel> parse_facet_flags(const std::string& text, const Positions& V, const TetIndices& T,
+                                                       const std::string& name);
+/// Read a path ("-" = stdin). @throw dihedra::IoError when it cannot be opened.
+[[nodiscard]] std::vector<FaceLabel> read_facet_flags(const std::string& path, const Positions& V, const TetIndices& T);
+/// Keep each label's axis and take its sign from the normal of its (outward) triangle in V:
+/// +X when the normal's x component is positive, and so on (a zero component keeps the sign).
+/// @return the number of labels whose sign changed
+int take_signs_from_normals(const Positions& V, std::vector<FaceLabel>& labels);
 
 } // namespace dihedra::format

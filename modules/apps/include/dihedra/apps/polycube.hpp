@@ -26,6 +26,15 @@ struct PolycubeOptions {
   /// at least min_patch_triangles, at most a 24th of the boundary) are merged into a neighbour.
   double min_patch_fraction = 0.002;
   int min_patch_triangles = 6;
+  /// Automatic labels: weight of the boundary length against the normal fidelity when the
+  /// nearest-axis labels are smoothed before the cleanup (0: no smoothing); set on the genus-0
+  /// surfaces of ../shared/data (bench/polycube --edit-only: invalid patches).
+  double smoothing = 1.0;
+  int max_smoothing_sweeps = 50;
+  /// Automatic labels: frames (rotations of the axes) tried, each with the smoothing weight,
+  /// half and twice it, until a labelling has no defect (invalid patch, patch with fewer than
+  /// four neighbours, fewer than six patches). 1 = the given axes only.
+  int max_label_frames = 20;
   /// Clean up labels that come from the field or a file too (automatic labels always are).
   bool cleanup_given_labels = false;
   int max_cleanup_rounds = 200;
@@ -35,6 +44,7 @@ struct PolycubeOptions {
 struct PolycubeReport {
   std::string label_source;  ///< "field" (PLAB), "file" or "automatic"
   int n_boundary_faces = 0, n_patches = 0, n_relabelled = 0;
+  int n_label_tries = 0;  ///< automatic labels: (frame, smoothing) pairs tried
   /// Patches whose boundary cannot be an axis-aligned polygon (turning number, parallel
   /// consecutive neighbours): flattening cannot meet their constraints. 0 for a valid labelling.
   int n_invalid_patches = 0;
@@ -54,9 +64,9 @@ struct PolycubeReport {
 
 /// Prepare `field` (which must carry source positions, VPOS) for a polycube map:
 /// - labels: `labels` when not empty, else the field's PLAB, else each boundary triangle's
-///   nearest axis followed by a cleanup (teeth of a patch boundary, patches touching an
-///   opposite label, small patches, patches pinched at a vertex, triangles whose vertices all
-///   lie on another patch);
+///   nearest axis, smoothed, followed by a cleanup (teeth of a patch boundary, patches touching
+///   an opposite label, small patches, patches pinched at a vertex, triangles whose vertices all
+///   lie on another patch), tried in rotated frames until no patch is invalid (n_label_tries);
 /// - combinatorial corrections of Sec. 5.1: midpoint splits of the edges listed in
 ///   PolycubeReport, positions and angles recomputed from the split positions;
 /// - geometric constraints (ESUM): every boundary edge inside a patch sums to pi, between two

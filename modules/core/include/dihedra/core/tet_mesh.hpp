@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace dihedra {
@@ -32,6 +33,8 @@ struct TriangleMesh {
   TriIndices F;
   /// Optional per-triangle integer label (OBJ group index, polycube axis, ...); empty if none.
   std::vector<int> labels;
+  /// Optional name of each label value (OBJ: the g/o name; "" for faces before any group).
+  std::vector<std::string> label_names;
 };
 
 /// Triangles used by exactly one tetrahedron, oriented outward (for a positively oriented
