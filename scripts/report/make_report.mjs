@@ -376,7 +376,7 @@ function main(argv) {
   // Compression: rate-distortion.
   {
     const rows = [];
-    for (const f of files.filter((p) => /\.q(e|b)?\d+\.json$/.test(p) && !p.endsWith('.quantize.json') && !p.endsWith('.flatten.json'))) {
+    for (const f of files.filter((p) => /\.q(e|b|p)?\d+\.json$/.test(p) && !p.endsWith('.quantize.json') && !p.endsWith('.flatten.json'))) {
       const p = stem(f, '.json'), m = `${p}.mesh`, qz = maybe_json(`${p}.quantize.json`);
       if (!fs.existsSync(m) || !qz) continue;
       const code = p.slice(p.lastIndexOf('.') + 1), name = path.basename(p.slice(0, p.lastIndexOf('.'))), s = read_json(f);

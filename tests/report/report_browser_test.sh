@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ctest report_browser (tests/report/CMakeLists.txt): SOURCE_DIR BIN_DIR WORK_DIR
 # 1. a small result folder by the Makefile.pipeline recipes themselves (round trip, untangling,
-#    4-bit compression of a 384-tet ball; a polycube of data/sphere.off),
+#    4-bit compression (paper and placement coding) of a 384-tet ball; a polycube of data/sphere.off),
 # 2. its report (scripts/report/make_report.mjs), opened in headless Chromium
 #    (scripts/report/test_report.mjs): every view must load, draw, and log no error;
 # 3. one result .glb truncated, the report rebuilt: the browser test must now fail (exit 1);
@@ -21,7 +21,7 @@ cd "$src"
 "$bin/mesh-generate" -q ball --cells 4 -o "$work/results/ball.mesh"
 cp data/sphere.off "$work/results/sphere.off"
 make -f Makefile.pipeline --no-print-directory -s BIN="$bin" \
-  "$work/results/ball.roundtrip.mesh" "$work/results/ball.tangled.optimized.mesh" "$work/results/ball.q4.mesh" \
+  "$work/results/ball.roundtrip.mesh" "$work/results/ball.tangled.optimized.mesh" "$work/results/ball.q4.mesh" "$work/results/ball.qp4.mesh" \
   "$work/results/sphere.polycube.mesh"
 
 report() { node scripts/report/make_report.mjs "$work/results" "$work/report"; }

@@ -113,9 +113,9 @@ void check_options(const format::AngleField& field, const QuantizeOptions& o) {
   if (o.placement) {
     if (!field.positions) throw InvalidInput("quantize: placement coding needs the source positions (VPOS; mesh2angles writes them)");
     if (o.bits < 1) throw InvalidInput("quantize: placement coding needs bits >= 1");
-    if (o.boundary_bits >= 0 || o.omit_closing || o.noise_shaping || o.rate_weight > 0 || o.order == TetOrdering::keep)
-      throw InvalidInput("quantize: placement coding does not combine with boundary bits, omitted closing angles, noise shaping, "
-                         "a rate weight or the file's tet order");
+    if (o.boundary_bits >= 0 || o.omit_closing || o.noise_shaping || o.rate_weight > 0)
+      throw InvalidInput("quantize: placement coding does not combine with boundary bits, omitted closing angles, noise shaping "
+                         "or a rate weight");
   }
   const bool prescribed = !field.edge_sums.empty() || !field.corner_angles.empty() || field.theta_bound ||
                           !field.fixed_vertices.empty() || !field.face_labels.empty();
@@ -312,7 +312,7 @@ Quantized encode(const format::AngleField& field, const QuantizeOptions& o) {
   return out;
 }
 
-/// Placement coding (DAFQ.md 7.5) of `field`, listed in coding order. The report's errors are
+/// Placement coding (DAFQ.md 7.5) of `field` in its own tet order. The report's errors are
 /// those of the decoded field, which the decoder is run here to produce.
 Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& o) {
   const angles::Topology topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
@@ -333,7 +333,6 @@ Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& 
   out.report = report_of(f, {all}, decoded, field.angles.data());
   out.report.groups[0].n_coded = f.groups[0].n_indices;
   out.report.placement = true;
-  out.report.reordered = true;
   out.report.n_raw_vertices = stats.n_escaped + stats.n_seed_vertices;
   return out;
 }
@@ -344,15 +343,11 @@ Quantized quantize(const format::AngleField& input, const QuantizeOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   format::validate(input, "quantize");
   check_options(input, o);
+  const auto encode_with = [&o](const format::AngleField& f) { return o.placement ? encode_placed(f, o) : encode(f, o); };
   Quantized best;
-  if (o.placement) {
-    best = encode_placed(in_coding_order(input), o);  // placement needs each tet glued to earlier ones
-    best.report.encode_seconds = seconds_since(start);
-    return best;
-  }
-  if (o.order != TetOrdering::traversal) best = encode(input, o);
+  if (o.order != TetOrdering::traversal) best = encode_with(input);
   if (o.order != TetOrdering::keep) {
-    Quantized other = encode(in_coding_order(input), o);
+    Quantized other = encode_with(in_coding_order(input));
     other.report.reordered = true;
     if (o.order == TetOrdering::traversal || other.report.total_bits < best.report.total_bits) best = std::move(other);
   }

@@ -5,6 +5,7 @@
 // of freedom left out of its 5 (shape), and a tet whose four vertices are decoded has none.
 #include "quantize_placement.hpp"
 #include "quantize_range_coder.hpp"
+#include "quantize_streams.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/apps/quantize.hpp>
@@ -269,7 +270,7 @@ format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topo
   RangeEncoder enc;
   PlacementStats s;
   double squared_error = 0;
-  for (int t = 0; t < static_cast<int>(T.rows()); ++t) {
+  for (const int t : coding_order(T, topo).source) {
     const std::vector<int> open = placer.unknown(t);
     if (open.empty()) continue;
     if (open.size() > 1) {  // the first tet of a component: its new vertices raw
@@ -315,7 +316,7 @@ Positions decode_placement(const format::QuantizedAngles& g, const TetIndices& T
   PlacementModels models(g.bits);
   RangeDecoder dec(g.stream.data(), g.stream.size(), what);
   std::uint64_t n_indices = 0;
-  for (int t = 0; t < static_cast<int>(T.rows()); ++t) {
+  for (const int t : coding_order(T, topo).source) {
     const std::vector<int> open = placer.unknown(t);
     if (open.empty()) continue;
     if (open.size() > 1) {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Placement coding of a .dafq group (formats/DAFQ.md section 7.5, coding 2): the angles that
-// the constraints determine are not coded. Tets are visited in coding order; a tet glued by a
+// the constraints determine are not coded. Tets are visited depth first; a tet glued by a
 // face to the decoded ones adds one vertex, and three dihedral angles (those on the edges of
 // that face) place it; every other angle follows from the positions so built, so the decoded
 // field is consistent (it meets every constraint of Sec. 2 up to rounding).
@@ -35,7 +35,8 @@ struct PlacementStats {
   double rms_vertex_error = 0;    ///< decoded against source positions, over the placed vertices
 };
 
-/// Placement group (selection all, coding 2) of the tets T, listed in the coding order, whose
+/// Placement group (selection all, coding 2) of the tets T (any order: they are visited depth
+/// first over face adjacency, coding_order's source order, so each is glued to an earlier one), whose
 /// source positions are V. Chooses, for each placed vertex, of the codebook indices around
 /// its source angles the ones that keep every completed tet positive and land nearest to the
 /// source position (closed loop: the encoder runs the decoder, so errors do not accumulate).
