@@ -79,13 +79,6 @@ void check_finite_json(const std::string& path) {
   CHECK_FALSE(std::regex_search(json, std::regex(R"([:\[,]\s*-?(nan|inf))", std::regex::icase)));
 }
 
-std::string medit(const std::vector<std::array<double, 3>>& v, const std::vector<std::array<int, 4>>& t) {
-  std::string s = "MeshVersionFormatted 2\nDimension 3\nVertices\n" + std::to_string(v.size()) + "\n";
-  for (const auto& p : v) s += fmt::format("{:.17g} {:.17g} {:.17g} 0\n", p[0], p[1], p[2]);
-  s += "Tetrahedra\n" + std::to_string(t.size()) + "\n";
-  for (const auto& q : t) s += fmt::format("{} {} {} {} 0\n", q[0], q[1], q[2], q[3]);
-  return s + "End\n";
-}
 
 /// mesh -> mesh2angles -> angles-flatten -> angles2mesh, each stage's outputs checked. Returns
 /// the exit code of the first stage that refused (0 when all ran).
@@ -121,7 +114,7 @@ const std::vector<std::array<double, 3>> kRegular{{1, 1, 1}, {1, -1, -1}, {-1, -
 TEST_CASE("numerical_faults: a 1-tet mesh goes through the whole pipeline") {
   const std::string dir = dihedra::test::temp_dir();
   const std::string mesh = dir + "/one.mesh";
-  spit(mesh, medit(kRegular, {{1, 2, 3, 4}}));
+  spit(mesh, dihedra::test::medit_text(kRegular, {{1, 2, 3, 4}}));
   REQUIRE(pipeline(dir, mesh) == 0);
   const auto back = dihedra::format::read_tet_mesh(dir + "/r.mesh");
   REQUIRE(back.T.rows() == 1);
@@ -160,7 +153,7 @@ TEST_CASE("numerical_faults: degenerate and near-degenerate tets") {
   for (const auto& [name, v] : tets) {
     INFO(name);
     const std::string dir = dihedra::test::temp_dir();
-    spit(dir + "/t.mesh", medit(v, {{1, 2, 3, 4}}));
+    spit(dir + "/t.mesh", dihedra::test::medit_text(v, {{1, 2, 3, 4}}));
     const int code = pipeline(dir, dir + "/t.mesh");
     MESSAGE(name, ": pipeline exit ", code);
   }

@@ -207,4 +207,15 @@ TriangleMesh icosphere(int levels) {
   return m;
 }
 
+std::string medit_text(const std::vector<std::array<double, 3>>& v, const std::vector<std::array<int, 4>>& t) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "MeshVersionFormatted 2\nDimension 3\nVertices\n" << v.size() << "\n";
+  for (const auto& p : v) s << p[0] << ' ' << p[1] << ' ' << p[2] << " 0\n";
+  s << "Tetrahedra\n" << t.size() << "\n";
+  for (const auto& q : t) s << q[0] << ' ' << q[1] << ' ' << q[2] << ' ' << q[3] << " 0\n";
+  s << "End\n";
+  return s.str();
+}
+
 } // namespace dihedra::test

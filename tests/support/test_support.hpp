@@ -4,6 +4,7 @@
 #include <dihedra/core/tet_mesh.hpp>
 
 #include <optional>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,10 @@ std::string source_dir();
 /// Whole file contents ("" when it cannot be read), and a file written with `text`.
 std::string slurp(const std::string& path);
 void spit(const std::string& path, const std::string& text);
+
+/// Medit .mesh text of vertices v and 1-based tets t (references 0; coordinates to 17 digits,
+/// non-finite ones as nan / inf, for bad-input files).
+std::string medit_text(const std::vector<std::array<double, 3>>& v, const std::vector<std::array<int, 4>>& t);
 
 /// Unit icosphere with `levels` subdivisions (20 * 4^levels triangles, outward).
 TriangleMesh icosphere(int levels);

@@ -102,13 +102,6 @@ std::vector<std::size_t> chunk_cuts(const Bytes& bytes) {
   return {cuts.begin(), cuts.end()};
 }
 
-std::string medit(const std::vector<std::array<double, 3>>& v, const std::vector<std::array<int, 4>>& t) {
-  std::string s = "MeshVersionFormatted 2\nDimension 3\nVertices\n" + std::to_string(v.size()) + "\n";
-  for (const auto& p : v) s += fmt::format("{} {} {} 0\n", p[0], p[1], p[2]);
-  s += "Tetrahedra\n" + std::to_string(t.size()) + "\n";
-  for (const auto& q : t) s += fmt::format("{} {} {} {} 0\n", q[0], q[1], q[2], q[3]);
-  return s + "End\n";
-}
 
 Fixture make_fixture() {
   Fixture f;
@@ -290,24 +283,24 @@ std::vector<Row> make_table(const Fixture& f) {
   }
   const std::vector<std::array<double, 3>> six{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, -1}, {0.2, 0.2, 2}};
   const std::vector<std::pair<std::string, std::string>> bad_meshes{
-      {"nan_coord.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, nan}}, {{1, 2, 3, 4}})},
-      {"inf_coord.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, inf, 0}, {0, 0, 1}}, {{1, 2, 3, 4}})},
-      {"index_high.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{1, 2, 3, 5}})},
-      {"index_zero.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 1, 2, 3}})},
-      {"index_negative.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{1, 2, 3, -4}})},
+      {"nan_coord.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, nan}}, {{1, 2, 3, 4}})},
+      {"inf_coord.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, inf, 0}, {0, 0, 1}}, {{1, 2, 3, 4}})},
+      {"index_high.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{1, 2, 3, 5}})},
+      {"index_zero.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{0, 1, 2, 3}})},
+      {"index_negative.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{1, 2, 3, -4}})},
   };
   for (const auto& [name, text] : bad_meshes) add_for(rows, meshes, name, f.put(name, text), name);
-  const std::string face3 = f.put("face_3_tets.mesh", medit(six, {{1, 2, 3, 4}, {1, 3, 2, 5}, {1, 2, 3, 6}}));
+  const std::string face3 = f.put("face_3_tets.mesh", dihedra::test::medit_text(six, {{1, 2, 3, 4}, {1, 3, 2, 5}, {1, 2, 3, 6}}));
   rows.push_back({"non-manifold face (3 tets)", "mesh2angles", m2a + " -q " + face3 + " -o {OUT}", "not a manifold", "out.daf"});
   // Per-tet facet flags (.flags, formats/POLYCUBE_LABELS.md): a value outside -1..5, too few.
-  const std::string one_tet = f.put("one_tet.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{1, 2, 3, 4}}));
+  const std::string one_tet = f.put("one_tet.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{1, 2, 3, 4}}));
   rows.push_back({"facet flag 9", "mesh2angles", m2a + " -q " + one_tet + " --labels " + f.put("nine.flags", "0\n3\n1\n9\n") + " -o {OUT}",
                   "nine.flags: line 4: flag 9", "out.daf"});
   rows.push_back({"3 facet flags for 1 tet", "mesh2angles", m2a + " -q " + one_tet + " --labels " + f.put("three.flags", "0\n3\n1\n") + " -o {OUT}",
                   "three.flags: 3 flags for 1 tets", "out.daf"});
   // Two tets sharing only an edge, and two apart: angles exist, a reconstruction does not.
-  const std::string edge_only = f.put("edge_only.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0}, {0, 0, -1}}, {{1, 2, 3, 4}, {1, 2, 5, 6}}));
-  const std::string apart = f.put("apart.mesh", medit({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}, {5, 0, 1}}, {{1, 2, 3, 4}, {5, 6, 7, 8}}));
+  const std::string edge_only = f.put("edge_only.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0}, {0, 0, -1}}, {{1, 2, 3, 4}, {1, 2, 5, 6}}));
+  const std::string apart = f.put("apart.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}, {5, 0, 1}}, {{1, 2, 3, 4}, {5, 6, 7, 8}}));
   for (const auto& [what, mesh] : std::vector<std::pair<std::string, std::string>>{{"non-manifold edge", edge_only}, {"disconnected", apart}})
     rows.push_back({what + " mesh -> angles2mesh", "angles2mesh", m2a + " -q " + mesh + " | " + to_mesh + " -q -o {OUT}", "components", "out.mesh"});
   rows.push_back({"non-manifold edge mesh -> angles-edit optimize", "angles-edit", m2a + " -q " + edge_only + " | " + edit + " -q optimize -o {OUT}", "manifold", "out.daf"});
