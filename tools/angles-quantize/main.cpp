@@ -22,6 +22,9 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   if (r.reordered) cli::note("tets coded in traversal order: the decoded field lists the same tets in another order");
   if (r.placement) cli::note("placement coding: {} of {} vertices sent raw (first tets of components, and vertices no candidate kept positive)",
                              r.n_raw_vertices, r.n_vertices);
+  if (r.n_inverted_decoded > 0)
+    cli::warn("placement coding at {} bits leaves {} decoded tets inverted (their angles are not consistent): use more bits", o.bits,
+              r.n_inverted_decoded);
   if (o.noise_shaping && !r.shaped) cli::warn("--shape needs source positions (vpos); the nearest samples were used");
   for (const auto& g : r.groups)
     cli::note("  {} angles: {} bits, {} of {} coded, {:.2f} bits/vertex, error rms {:.3f} deg max {:.3f} deg", g.name, g.bits,
@@ -39,6 +42,7 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   s.set("shaped", V{r.shaped});
   s.set("placement", V{r.placement});
   s.set("raw_vertices", V{static_cast<long long>(r.n_raw_vertices)});
+  s.set("inverted_decoded", V{static_cast<long long>(r.n_inverted_decoded)});
   s.set("options.rate_weight", V{o.rate_weight});
   s.set("n_vertices", V{static_cast<long long>(r.n_vertices)});
   s.set("n_tets", V{static_cast<long long>(r.n_tets)});

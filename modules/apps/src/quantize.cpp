@@ -334,6 +334,7 @@ Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& 
   out.report.groups[0].n_coded = f.groups[0].n_indices;
   out.report.placement = true;
   out.report.n_raw_vertices = stats.n_escaped + stats.n_seed_vertices;
+  out.report.n_inverted_decoded = static_cast<std::uint64_t>(angles::tet_quality(decoded_positions, field.tets).n_inverted);
   return out;
 }
 

@@ -105,6 +105,8 @@ struct QuantizeReport {
   bool placement = false;        ///< placement coding (the decoded angles are those of decoded positions)
   std::uint64_t n_raw_vertices = 0;  ///< placement: vertices sent as raw coordinates (components' first
                                      ///< tets, and vertices no candidate could place with every tet positive)
+  std::uint64_t n_inverted_decoded = 0;  ///< placement: decoded tets that are inverted (around raw vertices
+                                         ///< placed among coarse neighbours; their field is not consistent)
   double encode_seconds = 0;
 };
 
