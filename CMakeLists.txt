@@ -61,6 +61,12 @@ if(DIHEDRA_BUILD_TESTS OR DIHEDRA_BUILD_BENCH)
 endif()
 if(DIHEDRA_BUILD_TESTS)
   enable_testing()
+  # What ctest needs and nothing more (no benchmarks): `make -f Makefile.pipeline test` builds
+  # this target; every test executable and, with the tools, the tools join it.
+  add_custom_target(dihedra_check)
+  if(DIHEDRA_BUILD_TOOLS)
+    add_dependencies(dihedra_check mesh2angles angles-edit angles-flatten angles2mesh angles-quantize mesh-generate)
+  endif()
   add_subdirectory(tests)
 endif()
 if(DIHEDRA_BUILD_BENCH)
