@@ -134,6 +134,44 @@ public:
     }
     return true;
   }
+  /// A position near p that keeps every tet of v whose other vertices are known positive, by
+  /// cyclic projection onto the half-spaces volume(x) >= margin (the volume is linear in x); p
+  /// itself when it already does or when the projections do not find one.
+  Vec positive_position(int v, const Vec& p) const {
+    struct HalfSpace { Vec g; double c, margin; };
+    std::vector<HalfSpace> spaces;
+    for (int k = vertex_tets_offsets_[static_cast<std::size_t>(v)]; k < vertex_tets_offsets_[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int t = vertex_tets_[static_cast<std::size_t>(k)];
+      std::array<Vec, 4> q;
+      int at = -1;
+      bool others_known = true;
+      for (int i = 0; i < 4; ++i) {
+        const int u = T_(t, i);
+        if (u == v) at = i;
+        else others_known = others_known && known_[static_cast<std::size_t>(u)];
+        q[static_cast<std::size_t>(i)] = u == v ? Vec::Zero() : Vec(P_.row(u).transpose());
+      }
+      if (!others_known) continue;
+      const auto volume = [&](const Vec& x) {
+        q[static_cast<std::size_t>(at)] = x;
+        return (q[1] - q[0]).cross(q[2] - q[0]).dot(q[3] - q[0]) / 6;
+      };
+      const double c = volume(Vec::Zero());
+      const Vec g(volume(Vec::UnitX()) - c, volume(Vec::UnitY()) - c, volume(Vec::UnitZ()) - c);
+      if (g.norm() > 0) spaces.push_back({g, c, 1e-3 * std::pow(g.norm(), 1.5)});
+    }
+    Vec x = p;
+    for (int sweep = 0; sweep < 100; ++sweep) {
+      bool moved = false;
+      for (const HalfSpace& h : spaces)
+        if (const double gap = h.g.dot(x) + h.c - h.margin; gap < 0) {
+          x -= 1.01 * gap / h.g.squaredNorm() * h.g;
+          moved = true;
+        }
+      if (!moved) break;
+    }
+    return keeps_positive(v, x) ? x : p;
+  }
   /// Decode vertex v at x; every tet this completes adds its angles to its edges' sums.
   void place(int v, const Vec& x) {
     P_.row(v) = x.transpose();
@@ -287,9 +325,11 @@ format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topo
     const auto q = choose_indices(placer, v, face, p);
     ++s.n_placed;
     enc.bit(models.escape, q ? 0 : 1);
-    if (!q) {
-      encode_raw(enc, p);
-      placer.place(v, p);
+    if (!q) {  // raw: the source position, or the nearest one found that keeps every tet positive
+      const Vec x = placer.positive_position(v, p);
+      encode_raw(enc, x);
+      placer.place(v, x);
+      squared_error += (x - p).squaredNorm();
       ++s.n_escaped;
       continue;
     }
