@@ -370,6 +370,7 @@ format::AngleField dequantize(const format::CompressedField& file, const std::st
   if (file.groups.size() == 1 && file.groups[0].coding == format::IndexCoding::placement) {
     const Positions decoded = detail::decode_placement(file.groups[0], field.tets, topo, name + ": chunk QANG (placement)");
     field.angles = angles::dihedral_angles(decoded, field.tets);
+    field.positions = decoded;  // an immersion of the decoded angles: flattening starts (and, consistent, ends) there
     return field;
   }
   const Slots slots = detail::slots_of(topo);

@@ -118,7 +118,12 @@ public:
     const double share = (total - edge_sum_[e]) / std::max(open, 1);
     return nearest_sample(codebook_, std::clamp(share, codebook_.front(), codebook_.back()));
   }
-  /// Would x at vertex v keep every tet of v whose other vertices are known positive?
+  /// Encoder only: per tet, the smallest dihedral angle (and pi minus the largest) that a placed
+  /// tet may have, so that decoded tets stay as well shaped as their sources allow.
+  void set_angle_floors(std::vector<double> floors) { angle_floor_ = std::move(floors); }
+
+  /// Would x at vertex v keep every tet of v whose other vertices are known positive (and,
+  /// with angle floors, within them)?
   bool keeps_positive(int v, const Vec& x) const {
     for (int k = vertex_tets_offsets_[static_cast<std::size_t>(v)]; k < vertex_tets_offsets_[static_cast<std::size_t>(v) + 1]; ++k) {
       const int t = vertex_tets_[static_cast<std::size_t>(k)];
@@ -130,9 +135,16 @@ public:
         others_known = others_known && known_[static_cast<std::size_t>(u)];
         p[static_cast<std::size_t>(i)] = P_.row(u).transpose();
       }
-      if (others_known && !(normalized_volume(p) > kMinNormalizedVolume)) return false;
+      if (!others_known) continue;
+      if (!(normalized_volume(p) > kMinNormalizedVolume)) return false;
+      if (!angle_floor_.empty() && !within_floor(p, angle_floor_[static_cast<std::size_t>(t)])) return false;
     }
     return true;
+  }
+  static bool within_floor(const std::array<Vec, 4>& p, double floor) {
+    double theta[6];
+    (void)angles::tet_dihedral_angles(p, theta);
+    return std::all_of(theta, theta + 6, [floor](double a) { return a >= floor && a <= std::numbers::pi - floor; });
   }
   /// A position near p that keeps every tet of v whose other vertices are known positive, by
   /// cyclic projection onto the half-spaces volume(x) >= margin (the volume is linear in x); p
@@ -203,7 +215,25 @@ private:
   std::vector<double> edge_sum_;
   std::vector<int> edge_done_;
   std::vector<int> vertex_tets_offsets_, vertex_tets_;
+  std::vector<double> angle_floor_;
 };
+
+/// Flattening's default bound theta_b (0.1 rad, Table 2): decoded angles inside it need no
+/// correction. A tet whose source is already sharper keeps 90% of its own extremes as its floor.
+constexpr double kAngleFloor = 0.1;
+
+std::vector<double> angle_floors(const TetIndices& T, const Positions& V) {
+  std::vector<double> floors(static_cast<std::size_t>(T.rows()));
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    std::array<Vec, 4> p;
+    for (int i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = V.row(T(t, i)).transpose();
+    double theta[6];
+    (void)angles::tet_dihedral_angles(p, theta);
+    const double extreme = std::min(*std::min_element(theta, theta + 6), std::numbers::pi - *std::max_element(theta, theta + 6));
+    floors[static_cast<std::size_t>(t)] = std::min(kAngleFloor, 0.9 * extreme);
+  }
+  return floors;
+}
 
 /// The adaptive models of a placement stream (DAFQ.md 7.5).
 struct PlacementModels {
@@ -304,6 +334,7 @@ format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topo
   g.coding = format::IndexCoding::placement;
   g.codebook = format::placement_codebook(bits);
   Placer placer(T, topo, g.codebook);
+  placer.set_angle_floors(angle_floors(T, V));
   PlacementModels models(bits);
   RangeEncoder enc;
   PlacementStats s;

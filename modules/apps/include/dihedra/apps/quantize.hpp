@@ -127,7 +127,8 @@ struct Quantized {
 
 /// Decode a compressed field into an angle field: the same tets (in the coded order), each angle the sample of its
 /// index (or, for omitted closing angles, 2 pi minus the others of its edge, clamped to the
-/// codebook's range), the provenance lines. No source positions: flatten with the lengths
+/// codebook's range), the provenance lines. Placement coding also gives the decoded positions
+/// (VPOS, an immersion of the decoded angles). Otherwise no positions: flatten with the lengths
 /// space or L-BFGS, then reconstruct (Sec. 5.5: "We flatten theta*, and then we recover vertex
 /// positions using spectral reconstruction").
 /// @throw dihedra::FormatError "NAME: ..." when the coded streams are damaged or do not match
