@@ -9,7 +9,8 @@
 // mesh, keep the boundary, flips + smoothing, no vertex insertion); its output is checked
 // against the input's orientation (TetGen reorders the vertices of a tet it finds inverted,
 // which leaves the tangle in place with an inconsistent orientation).
-// Usage: optimize_table [--max-tets N] [--no-tetgen] [--theta-b RAD (0.2)] [MESH ...]
+// Usage: optimize_table [--max-tets N] [--no-tetgen] [--theta-b RAD (0.2)] [--verbose] [--no-relax] [MESH ...]
+// (--verbose: flatten's notes and worst rows, and each inverted output tet)
 #include "test_support.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
@@ -21,6 +22,7 @@
 #include <dihedra/format/mesh_io.hpp>
 #include <dihedra/reconstruct/reconstruct.hpp>
 
+#include <Eigen/Geometry>
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -70,6 +72,63 @@ std::pair<double, double> free_range(const Positions& V, const TetIndices& T) {
   return {lo, hi};
 }
 
+/// --verbose: flatten's notes and offenders, and every inverted output tet with what flattening
+/// left there.
+bool verbose = false;
+/// --no-relax: flatten::Options::relax_bounds off (the behaviour before it existed).
+bool relax_bounds = true;
+/// The input before apps::tangled moved its interior (for --verbose), or none.
+const Positions* untangled_source = nullptr;
+
+void explain(const format::AngleField& field, const flatten::Report& r, const reconstruct::Result& rec, const TetMesh& mesh) {
+  fmt::print("  flatten: {} converged={} phases={} iterations={} {:.2f} s, max violation {:.3g}, theta_b {}, {} tets relaxed (lowest {:.4g})\n", r.solver,
+             r.converged, r.phases, r.iterations, r.seconds, std::max(r.violations.max_equality(), r.violations.max_inequality()),
+             r.theta_bound, r.relaxed_tets, r.min_tet_bound);
+  for (const auto& n : r.notes) fmt::print("    {}\n", n);
+  for (const auto& w : r.worst) fmt::print("    worst: {} {} {:.3g}\n", angles::family_name(w.family), w.where, w.violation);
+  std::set<int> fixed;
+  for (const auto& f : field.fixed_vertices) fixed.insert(f.vertex);
+  const DihedralAngles out = angles::dihedral_angles(rec.V, mesh.T);
+  for (Eigen::Index t = 0; t < mesh.T.rows(); ++t) {
+    const Eigen::Vector3d p0 = rec.V.row(mesh.T(t, 0)), p1 = rec.V.row(mesh.T(t, 1)), p2 = rec.V.row(mesh.T(t, 2)),
+                          p3 = rec.V.row(mesh.T(t, 3));
+    const double vol = (p1 - p0).cross(p2 - p0).dot(p3 - p0) / 6;
+    if (vol > 0) continue;
+    fmt::print("  inverted tet {} (volume {:.3g}): vertices", t, vol);
+    for (int k = 0; k < 4; ++k) fmt::print(" {}{}", mesh.T(t, k), fixed.count(mesh.T(t, k)) ? "(fixed)" : "");
+    fmt::print("\n    flattened deg:");
+    for (int c = 0; c < 6; ++c) fmt::print(" {:.3f}", field.angles(t, c) * 180 / std::numbers::pi);
+    fmt::print("\n    output deg:   ");
+    for (int c = 0; c < 6; ++c) fmt::print(" {:.3f}", out(t, c) * 180 / std::numbers::pi);
+    fmt::print("\n");
+    // The stars of its free vertices: how many tets, free neighbours, and the source's angles there.
+    for (int k = 0; k < 4; ++k) {
+      const int v = mesh.T(t, k);
+      if (fixed.count(v)) continue;
+      std::set<int> free_neighbours;
+      int star = 0;
+      double lo = 180, hi = 0, flat_lo = 180, flat_hi = 0;
+      for (Eigen::Index s = 0; s < mesh.T.rows(); ++s) {
+        bool in = false;
+        for (int j = 0; j < 4; ++j) in = in || mesh.T(s, j) == v;
+        if (!in) continue;
+        ++star;
+        for (int j = 0; j < 4; ++j)
+          if (mesh.T(s, j) != v && !fixed.count(mesh.T(s, j))) free_neighbours.insert(mesh.T(s, j));
+        flat_lo = std::min(flat_lo, field.angles.row(s).minCoeff() * 180 / std::numbers::pi);
+        flat_hi = std::max(flat_hi, field.angles.row(s).maxCoeff() * 180 / std::numbers::pi);
+        if (untangled_source) {
+          const DihedralAngles a = angles::dihedral_angles(*untangled_source, mesh.T.row(s));
+          lo = std::min(lo, a.minCoeff() * 180 / std::numbers::pi);
+          hi = std::max(hi, a.maxCoeff() * 180 / std::numbers::pi);
+        }
+      }
+      fmt::print("    free vertex {}: {} tets, {} free neighbours; flattened {:.2f}/{:.2f} deg, untangled source {:.2f}/{:.2f} deg\n", v,
+                 star, free_neighbours.size(), flat_lo, flat_hi, lo, hi);
+    }
+  }
+}
+
 struct Ours {
   Quality after;
   std::pair<double, double> free_after;
@@ -84,8 +143,20 @@ Ours optimize(const TetMesh& mesh, double theta_bound) {
   apps::prepare_optimization(field, theta_bound);
   flatten::Options o;
   o.immersion = reconstruct::positions_for_flattening;  // as angles-flatten does
+  o.relax_bounds = relax_bounds;
+  if (verbose)
+    o.on_progress = [](const flatten::Progress& p) {
+      if (p.phase < 1 || p.total_iterations > 400) return;
+      fmt::print("    progress: phase {} iteration {} E {:.6g} f {:.6g} max {:.3g} (", p.phase, p.iteration, p.energy, p.distance,
+                 p.max_violation);
+      for (int f = 0; f < angles::kFamilyCount; ++f)
+        if (p.family_violation[f] > 0)
+          fmt::print(" {} {:.2g}", angles::family_name(static_cast<angles::Family>(f)), p.family_violation[f]);
+      fmt::print(" )\n");
+    };
   const auto r = flatten::flatten(field, o);
   const auto rec = reconstruct::reconstruct(field);
+  if (verbose) explain(field, r, rec, mesh);
   Ours out;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.converged = r.converged;
@@ -140,6 +211,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = std::stol(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-tetgen")) with_tetgen = false;
+    else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
+    else if (!std::strcmp(argv[i], "--no-relax")) relax_bounds = false;
     else if (!std::strcmp(argv[i], "--theta-b") && i + 1 < argc) theta_bound = std::stod(argv[++i]);
     else paths.push_back(argv[i]);
   }
@@ -163,7 +236,14 @@ int main(int argc, char** argv) {
       orient_majority_positive(mesh.V, mesh.T);  // the benchmarks orient tets the other way (data README)
     } else {
       try {
+        static Positions source;
+        source = mesh.V;
+        untangled_source = &source;
         mesh.V = apps::tangled(mesh, 0.1, 1).V;
+        if (verbose) {
+          const auto [lo, hi] = free_range(source, mesh.T);
+          fmt::print("  untangled source: free tets {:.2f}/{:.2f} deg\n", lo, hi);
+        }
       } catch (const Error& e) {
         fmt::print("{:<32} {:>7} | skipped: {}\n", std::filesystem::path(path).filename().string(), mesh.T.rows(), e.what());
         continue;

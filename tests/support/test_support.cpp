@@ -218,4 +218,13 @@ std::string medit_text(const std::vector<std::array<double, 3>>& v, const std::v
   return s.str();
 }
 
+TetMesh thin_tet(double height) {
+  TetMesh m;
+  m.V.resize(4, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.3, 0.3, height;
+  m.T.resize(1, 4);
+  m.T << 0, 1, 2, 3;
+  return m;
+}
+
 } // namespace dihedra::test

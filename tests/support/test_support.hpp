@@ -29,6 +29,8 @@ std::vector<std::string> shared_tet_meshes();
 TetMesh cube_mesh(int n, double jitter = 0.0, unsigned seed = 1);
 /// The cube mesh mapped onto a ball (radius 1) by a radial map; positively oriented.
 TetMesh ball_mesh(int n);
+/// One thin positive tet: the unit right triangle in z = 0 and the apex (0.3, 0.3, height).
+TetMesh thin_tet(double height);
 /// A random positively oriented tet with vertices in [-1,1]^3 and volume bounded away from 0.
 TetMesh random_tet(unsigned seed);
 

@@ -9,7 +9,11 @@
 #include <dihedra/flatten/flatten.hpp>
 #include <test_support.hpp>
 
+#include <Eigen/Geometry>
 #include <doctest/doctest.h>
+
+#include <array>
+#include <cmath>
 
 #include <numbers>
 #include <optional>
@@ -130,7 +134,8 @@ TEST_CASE("flatten: an immersion hook that never helps falls back to the angle-s
     return std::optional<Positions>(mirrored);
   };
   const auto r = flatten::flatten(field, o);
-  CHECK(calls == 3);
+  // The warm-up's attempts, then one after every angle-space phase that ended unconverged.
+  CHECK(calls == 3 + r.phases - 1);
   CHECK(r.solver == "lbfgs");
   CHECK(r.converged);
   CHECK(max_violation(r) < 1e-7);
@@ -175,6 +180,50 @@ TEST_CASE("flatten: the field's bound is used unless the option overrides it") {
   o.theta_bound = 0.05;
   CHECK(flatten::flatten(copy, o).theta_bound == 0.05);
   CHECK(field.angles.minCoeff() >= 0.25 - 1e-7);
+}
+
+TEST_CASE("flatten: a bound that the prescriptions leave no room for is relaxed for that tet only") {
+  // One thin tet whose twelve corners are prescribed: its shape is fixed, with dihedral angles
+  // near 0.08 rad on its base edges, below theta_b = 0.2 (as a fixed boundary can force on a tet).
+  const TetMesh mesh = test::thin_tet(0.024);
+  auto field = test::field_of(mesh);
+  const DihedralAngles shape = field.angles;
+  REQUIRE(shape.minCoeff() < 0.1);
+  REQUIRE(shape.minCoeff() > 0.05);
+  const auto corner = [&](int a, int b, int c) {
+    const Eigen::Vector3d u = mesh.V.row(b) - mesh.V.row(a), w = mesh.V.row(c) - mesh.V.row(a);
+    return std::atan2(u.cross(w).norm(), u.dot(w));
+  };
+  for (int face = 0; face < 4; ++face) {
+    std::array<int, 3> f{};
+    for (int k = 0, n = 0; k < 4; ++k)
+      if (k != face) f[n++] = k;
+    for (int i = 0; i < 3; ++i) {
+      const int a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
+      field.corner_angles.push_back({a, b, c, corner(a, b, c)});
+    }
+  }
+  field.angles.setConstant(std::acos(1.0 / 3));  // start from the regular tet, as optimization does
+  field.theta_bound = 0.2;
+  auto strict = field;
+  flatten::Options o;
+  o.relax_bounds = false;
+  const auto stuck = flatten::flatten(strict, o);
+  CHECK_FALSE(stuck.converged);
+  CHECK(stuck.relaxed_tets == 0);
+  const auto r = flatten::flatten(field);
+  CHECK(r.converged);
+  CHECK(r.relaxed_tets == 1);
+  CHECK(r.min_tet_bound <= shape.minCoeff());
+  CHECK(r.theta_bound == 0.2);
+  CHECK((field.angles - shape).cwiseAbs().maxCoeff() < 1e-5);
+  // A field that can meet the bound keeps it everywhere.
+  auto ball = noisy_ball(2, 1.0, true);
+  ball.theta_bound = 0.2;
+  const auto kept = flatten::flatten(ball);
+  CHECK(kept.converged);
+  CHECK(kept.relaxed_tets == 0);
+  CHECK(ball.angles.minCoeff() >= 0.2 - 1e-7);
 }
 
 TEST_CASE("flatten: an edge sum beyond its tets is rejected") {

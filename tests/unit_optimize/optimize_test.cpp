@@ -2,6 +2,8 @@
 // The optimization pipeline of Sec. 5.4 in process: mesh2angles | angles-edit optimize |
 // angles-flatten | angles2mesh on tangled meshes of genus 0 and 1. The result must have zero
 // inverted tets, the input's tets, and every boundary vertex exactly where it was.
+#include "test_support.hpp"
+
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/angles/constraints.hpp>
 #include <dihedra/angles/summary.hpp>
@@ -54,13 +56,14 @@ struct Untangled {
   bool converged = false;
 };
 
-Untangled untangle(const TetMesh& tangled) {
+Untangled untangle(const TetMesh& tangled, double theta_bound = 0.2, bool relax_bounds = true) {
   Untangled u;
   u.inverted_before = angles::tet_quality(tangled.V, tangled.T).n_inverted;
   auto field = angles::angle_field_of(tangled);
-  apps::prepare_optimization(field);
+  apps::prepare_optimization(field, theta_bound);
   flatten::Options o;
   o.immersion = reconstruct::positions_for_flattening;
+  o.relax_bounds = relax_bounds;
   const auto r = flatten::flatten(field, o);
   u.converged = r.converged;
   const auto rec = reconstruct::reconstruct(field);
@@ -110,6 +113,23 @@ TEST_CASE("optimize: a tangled ring of genus 1 comes back untangled with its bou
   const TetMesh ring = ring_mesh(6);
   CHECK(angles::tet_quality(ring.V, ring.T).n_inverted == 0);
   check_untangled(ring, "ring_mesh(6)");
+}
+
+TEST_CASE("optimize: where the fixed boundary leaves no room for theta_b, the bound is relaxed there and no tet inverts") {
+  // theta_b = 0.7 rad (40 deg) is more than the tets along the boundary of the ball can have
+  // with that boundary kept: flattening stalls on their bound rows (as on TetGen and IPC meshes
+  // at 0.2, where a fixed sliver face forces its tet) unless it lowers their bound.
+  const TetMesh ball = apps::ball_mesh(4);
+  TetMesh tangled = ball;
+  tangled.V = apps::tangled(ball, 0.1, 7).V;
+  const Untangled strict = untangle(tangled, 0.7, false);
+  CHECK_FALSE(strict.converged);
+  const Untangled u = untangle(tangled, 0.7, true);
+  MESSAGE("ball_mesh(4), theta_b 0.7: inverted " << u.inverted_before << " -> " << u.inverted_after << " (without relaxing: "
+          << strict.inverted_after << "), dihedral " << u.min_deg << " .. " << u.max_deg << " deg");
+  CHECK(u.converged);
+  CHECK(u.inverted_after == 0);
+  CHECK(u.max_boundary_move == 0);
 }
 
 namespace {
@@ -162,12 +182,7 @@ TEST_CASE("optimize: a fixed boundary that winds twice around an edge gets a sum
 TEST_CASE("optimize: a tet with four boundary vertices keeps its shape and is exempt from theta_b") {
   // One thin tet (a 3 degree dihedral angle) whose four vertices are all on the boundary: with
   // its angles under the bound, the field is still feasible, and theta_b stays at 0.2 rad.
-  TetMesh sliver;
-  sliver.V.resize(4, 3);
-  sliver.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.3, 0.3, 0.02;
-  sliver.T.resize(1, 4);
-  sliver.T << 0, 1, 2, 3;
-  orient_majority_positive(sliver.V, sliver.T);
+  TetMesh sliver = test::thin_tet(0.02);
   auto field = angles::angle_field_of(sliver);
   const auto report = apps::prepare_optimization(field);
   CHECK(report.n_fixed_tets == 1);

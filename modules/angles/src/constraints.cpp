@@ -99,6 +99,13 @@ void check_prescriptions(const Topology& topo, const Prescriptions& p) {
     throw InvalidInput("angle bound theta_b = " + std::to_string(p.theta_bound) + " leaves no room: it must be below pi / 2");
   for (const int t : p.unbounded_tets)
     if (t < 0 || t >= topo.n_tets) throw InvalidInput("unbounded tet " + std::to_string(t) + " is not a tet of the mesh");
+  for (const TetBound& b : p.tet_bounds) {
+    if (b.tet < 0 || b.tet >= topo.n_tets) throw InvalidInput("bounded tet " + std::to_string(b.tet) + " is not a tet of the mesh");
+    const double top = std::max(p.theta_bound, 0.0);
+    if (!(b.low >= 0 && b.low <= top && b.high >= 0 && b.high <= top))
+      throw InvalidInput("a bound of tet " + std::to_string(b.tet) + " is not in [0, theta_b]: " + std::to_string(b.low) + ", " +
+                         std::to_string(b.high));
+  }
 }
 
 /// The corner at global vertex a of triangle (a, b, c) as (tet, local face, local vertex): the
@@ -158,7 +165,7 @@ struct ConstraintSet::Impl {
   std::array<int, kFamilyCount> first{}, count{};
   int n_eq = 0, n_ineq = 0;
   double theta_b = 0;
-  std::vector<char> unbounded;  ///< per tet: the bound does not apply (Prescriptions::unbounded_tets)
+  std::vector<std::array<double, 2>> tet_bound;  ///< per tet {low, high}: theta_b, 0 for unbounded_tets, else tet_bounds
   std::vector<std::array<int, 2>> facet_corners;  ///< per facet row: 12 t + corner index, for tet[0] and tet[1]
   std::vector<int> facet_code;                    ///< per 12 t + corner index, see facet_code_of()
   std::vector<CornerPrescription> corners;
@@ -272,8 +279,12 @@ ConstraintSet::ConstraintSet(const Topology& topology, const Prescriptions& pres
   auto impl = std::make_shared<Impl>();
   impl->n_tets = topology.n_tets;
   impl->theta_b = prescriptions.theta_bound;
-  impl->unbounded.assign(static_cast<size_t>(topology.n_tets), 0);
-  for (const int t : prescriptions.unbounded_tets) impl->unbounded[static_cast<size_t>(t)] = 1;
+  impl->tet_bound.assign(static_cast<size_t>(topology.n_tets), {prescriptions.theta_bound, prescriptions.theta_bound});
+  for (const TetBound& b : prescriptions.tet_bounds) {
+    auto& bound = impl->tet_bound[static_cast<size_t>(b.tet)];
+    bound = {std::min(bound[0], b.low), std::min(bound[1], b.high)};
+  }
+  for (const int t : prescriptions.unbounded_tets) impl->tet_bound[static_cast<size_t>(t)] = {0, 0};
   impl->build_equalities(topology, prescriptions);
   impl->build_inequalities();
   impl->cosines.resize(static_cast<size_t>(12) * static_cast<size_t>(topology.n_tets));
@@ -328,10 +339,10 @@ void ConstraintSet::evaluate(const DihedralAngles& theta, Eigen::VectorXd& c, Ei
       for (int k = 0; k < 6; ++k) d[cof0 + 6 * t + k] = C[static_cast<size_t>(k)];
       for (int v = 0; v < 4; ++v) d[vs0 + 4 * t + v] = detail::solid_angle(th, v);
       if (bounds) {
-        const double theta_b = m.unbounded[static_cast<size_t>(t)] ? 0.0 : m.theta_b;
+        const auto& theta_b = m.tet_bound[static_cast<size_t>(t)];
         for (int k = 0; k < 6; ++k) {
-          d[bound0 + 2 * (6 * t + k)] = th[k] - theta_b;
-          d[bound0 + 2 * (6 * t + k) + 1] = kPi - theta_b - th[k];
+          d[bound0 + 2 * (6 * t + k)] = th[k] - theta_b[0];
+          d[bound0 + 2 * (6 * t + k) + 1] = kPi - theta_b[1] - th[k];
         }
       }
       for (int q = 0; q < 12; ++q) {

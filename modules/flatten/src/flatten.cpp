@@ -97,7 +97,23 @@ private:
   DihedralAngles theta_;
 };
 
-Outcome run_lbfgs(const Problem& problem, DihedralAngles& theta, const Options& o, Recorder& rec, int first_phase) {
+/// End of a phase that did not reach the tolerance: relax the bounds that hold it up when the
+/// phase failed to halve the largest violation (Options::relax_bounds). `phase_in_run` counts
+/// the phases of this solver, 1-based; the first is exempt (it minimizes f and may end far off).
+bool relax_stalled_bounds(Problem& problem, const DihedralAngles& theta, const Options& o, int phase_in_run, double start_violation,
+                          double end_violation, std::vector<std::string>& notes) {
+  if (!o.relax_bounds || phase_in_run < 2 || end_violation <= kLaterPhaseProgress * start_violation) return false;
+  const int relaxed = problem.relax_bounds(theta, o.tolerance);
+  if (relaxed == 0) return false;
+  notes.push_back(fmt::format("phase {}: stalled at {:.3g}; theta_b halved for {} tets ({} in all, lowest bound {:.4g})", phase_in_run,
+                              end_violation, relaxed, problem.n_relaxed_tets(), problem.min_tet_bound()));
+  return true;
+}
+
+/// `after_phase` (optional) is called at the end of every phase that did not reach the tolerance;
+/// true ends the run there (the caller continues with another solver).
+Outcome run_lbfgs(Problem& problem, DihedralAngles& theta, const Options& o, Recorder& rec, int first_phase,
+                  std::vector<std::string>& notes, const std::function<bool(const DihedralAngles&)>& after_phase = {}) {
   Outcome out;
   detail::AngleEnergy energy(problem);
   AngleFunction fn(energy, problem.n_tets());
@@ -109,7 +125,8 @@ Outcome run_lbfgs(const Problem& problem, DihedralAngles& theta, const Options& 
     energy.set_target(theta);  // phase 1: the input; later: the previous solution (Sec. 3)
     Eigen::VectorXd x = detail::as_vector(theta);
     rec.record(phase, 0, energy.value(theta), theta, energy.violations());
-    if (detail::max_violation(energy.violations()) < o.tolerance) {  // already feasible
+    const double start_violation = detail::max_violation(energy.violations());
+    if (start_violation < o.tolerance) {  // already feasible
       out.converged = true;
       return out;
     }
@@ -128,7 +145,11 @@ Outcome run_lbfgs(const Problem& problem, DihedralAngles& theta, const Options& 
       out.converged = true;
       return out;
     }
-    if (result.stalled && result.iterations == 0) break;
+    energy.value(theta);
+    const bool relaxed = relax_stalled_bounds(problem, theta, o, phase - first_phase + 1, start_violation,
+                                              detail::max_violation(energy.violations()), notes);
+    if (after_phase && after_phase(theta)) return out;
+    if (result.stalled && result.iterations == 0 && !relaxed) break;
   }
   return out;
 }
@@ -217,7 +238,7 @@ std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, Di
   return nullptr;
 }
 
-Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, DihedralAngles& theta, const Options& o,
+Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, DihedralAngles& theta, const Options& o,
                          Recorder& rec, std::vector<std::string>& notes) {
   Outcome out;
   const double t0 = rec.seconds();
@@ -240,6 +261,7 @@ Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, Di
     out.phases = phase;
     rec.record(phase, 0, gn.energy(z, target), gn.theta(), gn.violations());
     double last_violation = detail::max_violation(gn.violations());
+    const double start_violation = last_violation;
     const auto monitor = [&](int iteration, double E) {
       ++rec.total_iterations;
       const auto v = gn.violations();
@@ -269,7 +291,9 @@ Outcome run_gauss_newton(const Problem& problem, detail::ReducedSpace& space, Di
       out.converged = true;
       return out;
     }
-    if (result.stalled && result.iterations == 0) break;
+    const bool relaxed = relax_stalled_bounds(problem, theta, o, phase, start_violation,
+                                              detail::max_violation(gn.violations()), notes);
+    if (result.stalled && result.iterations == 0 && !relaxed) break;
     target = theta;  // Sec. 3: reset Theta* after each phase
   }
   return out;
@@ -294,7 +318,7 @@ Report flatten(format::AngleField& field, const Options& o) {
   Outcome outcome;
   if (o.solver == Solver::lbfgs) {
     report.solver = "lbfgs";
-    outcome = run_lbfgs(problem, theta, o, rec, 1);
+    outcome = run_lbfgs(problem, theta, o, rec, 1, report.notes);
   } else {
     std::unique_ptr<detail::ReducedSpace> space = choose_space(problem, o, report.notes);
     if (!space && o.immersion && o.space != Space::lengths) space = find_immersion(problem, theta, o, rec, report.notes);
@@ -304,12 +328,40 @@ Report flatten(format::AngleField& field, const Options& o) {
       // No usable space, or it ran out of phases: the angle-space method finishes the job.
       if (outcome.phases > 0) report.notes.push_back("gauss-newton did not reach the tolerance; continuing with lbfgs");
       report.solver += report.solver.empty() ? "lbfgs" : "+lbfgs";
-      outcome = run_lbfgs(problem, theta, o, rec, outcome.phases + 1);
+      // Without a space from the start, the immersion hook is asked again after every angle-space
+      // phase: once relaxed bounds let the angles settle, the gluing becomes an immersion and
+      // Gauss-Newton finishes in positions space (untangling screw_polyfem_6k: the warm-up ended
+      // with 1 inverted tet, and 12 L-BFGS phases did not reach the tolerance).
+      std::unique_ptr<detail::PositionSpace> late;
+      const bool retry = !space && o.immersion && o.space != Space::lengths;
+      const auto try_immersion = [&](const DihedralAngles& current) {
+        format::AngleField probe = problem.field();
+        probe.angles = current;
+        const std::optional<Positions> V = o.immersion(probe);
+        std::string why;
+        if (V) late = immersion_space(problem, *V, why);
+        return late != nullptr;
+      };
+      if (retry) outcome = run_lbfgs(problem, theta, o, rec, outcome.phases + 1, report.notes, try_immersion);
+      else outcome = run_lbfgs(problem, theta, o, rec, outcome.phases + 1, report.notes);
+      if (late) {
+        report.notes.push_back(fmt::format("positions from the immersion hook after lbfgs phase {}", outcome.phases));
+        report.solver += "+gauss-newton/positions";
+        const int before = outcome.phases;
+        outcome = run_gauss_newton(problem, *late, theta, o, rec, report.notes);
+        outcome.phases += before;
+        if (!outcome.converged) {
+          report.solver += "+lbfgs";
+          outcome = run_lbfgs(problem, theta, o, rec, outcome.phases + 1, report.notes);
+        }
+      }
     }
   }
   report.converged = outcome.converged;
   report.phases = outcome.phases;
   report.iterations = rec.total_iterations;
+  report.relaxed_tets = problem.n_relaxed_tets();
+  report.min_tet_bound = problem.min_tet_bound();
   report.violations = angles::violations(problem.constraints(), theta);
   report.converged = report.converged && detail::max_violation(report.violations) < o.tolerance;
   if (!report.converged) report.worst = problem.worst(theta, o.tolerance, 10);

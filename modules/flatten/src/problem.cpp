@@ -87,6 +87,44 @@ Problem::Problem(const format::AngleField& field, double theta_bound, double alp
   ineq_rows_ = classify(Jd, topology_, [this](int r) { return set_->inequality_family(r); });
 }
 
+int Problem::relax_bounds(const DihedralAngles& theta, double threshold) {
+  if (!(theta_bound_ > 0)) return 0;
+  Eigen::VectorXd c, d;
+  set_->evaluate(theta, c, d);
+  const auto [first, count] = set_->rows_of(angles::Family::bounds);
+  std::vector<std::array<char, 2>> hit(static_cast<std::size_t>(n_tets()), {0, 0});
+  for (int r = first; r < first + count; ++r)
+    if (-d[r] > threshold && ineq_rows_[r].tet >= 0) hit[static_cast<std::size_t>(ineq_rows_[r].tet)][(r - first) % 2] = 1;
+  int relaxed = 0;
+  const double floor = theta_bound_ / (1 << kMaxBoundHalvings);
+  for (int t = 0; t < n_tets(); ++t) {
+    const auto& h = hit[static_cast<std::size_t>(t)];
+    if (!h[0] && !h[1]) continue;
+    const auto it = relaxed_.find(t);
+    std::array<double, 2> bound = it == relaxed_.end() ? std::array<double, 2>{theta_bound_, theta_bound_} : it->second;
+    bool changed = false;
+    for (int side = 0; side < 2; ++side) {
+      if (!h[side] || bound[side] == 0) continue;
+      bound[side] = bound[side] / 2 < floor ? 0.0 : bound[side] / 2;
+      changed = true;
+    }
+    if (!changed) continue;
+    relaxed_[t] = bound;
+    ++relaxed;
+  }
+  if (relaxed == 0) return 0;
+  prescriptions_.tet_bounds.clear();
+  for (const auto& [t, bound] : relaxed_) prescriptions_.tet_bounds.push_back({t, bound[0], bound[1]});
+  set_ = std::make_unique<angles::ConstraintSet>(topology_, prescriptions_);
+  return relaxed;
+}
+
+double Problem::min_tet_bound() const {
+  double m = theta_bound_;
+  for (const auto& [t, bound] : relaxed_) m = std::min({m, bound[0], bound[1]});
+  return m;
+}
+
 std::string Problem::describe(const RowInfo& row) const {
   const auto edge_name = [this](int e) {
     return e < 0 ? std::string("?") : fmt::format("{}-{}", topology_.edges[e][0], topology_.edges[e][1]);

@@ -6,6 +6,9 @@
 #include <dihedra/flatten/flatten.hpp>
 
 #include <Eigen/Core>
+#include <array>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +17,9 @@ namespace dihedra::flatten::detail {
 /// Loops over fewer tets than this run serially: OpenMP's fork/join costs more than they do
 /// (and much more on a loaded machine).
 inline constexpr int kParallelTets = 2048;
+
+/// Problem::relax_bounds halves a tet's bound at most this often before dropping it.
+inline constexpr int kMaxBoundHalvings = 6;
 
 /// W = I + S^T S (6 x 6): f_t = (theta - theta*)^T W (theta - theta*) sums the squared
 /// change of the 6 dihedral angles and of the 4 solid angles omega_i = theta_jk + theta_kl +
@@ -48,6 +54,14 @@ public:
   /// Does the edge carry a prescription (ESUM) that differs from 2 pi on an interior edge?
   bool has_singular_interior_edge() const { return singular_interior_edge_; }
 
+  /// Halve the lower (upper) bound of every tet with a lower (upper) bound row violated by more
+  /// than `threshold` at `theta` (a bound never goes below theta_b / 2^kMaxBoundHalvings; then
+  /// it is 0). Rows and their Jacobian pattern stay the same. Returns how many tets were relaxed.
+  int relax_bounds(const DihedralAngles& theta, double threshold);
+  /// Tets whose bound is below theta_b, and the smallest bound.
+  int n_relaxed_tets() const { return static_cast<int>(relaxed_.size()); }
+  double min_tet_bound() const;
+
   /// Human-readable place of a row, for error messages.
   std::string describe(const RowInfo& row) const;
   /// Up to `count` most violated rows at `theta` (violation > threshold), worst first.
@@ -59,6 +73,7 @@ private:
   angles::Prescriptions prescriptions_;
   std::unique_ptr<angles::ConstraintSet> set_;
   std::vector<RowInfo> eq_rows_, ineq_rows_;
+  std::map<int, std::array<double, 2>> relaxed_;  // tet -> its {low, high} bounds
   double alpha_ = 0, theta_bound_ = 0;
   bool singular_interior_edge_ = false;
 };

@@ -32,6 +32,9 @@ inline bool is_equality(Family f) { return f == Family::cell_det || f == Family:
 /// `face` of tet `tet` (vertex != face).
 struct CornerPrescription { int tet = 0, face = 0, vertex = 0; double value = 0; };
 
+/// Lowered bounds of one tet (Prescriptions::tet_bounds).
+struct TetBound { int tet = 0; double low = 0, high = 0; };
+
 /// Geometric constraints and bounds on top of the structural ones.
 struct Prescriptions {
   std::vector<std::pair<int, double>> edge_sums;  ///< (edge id, target sum); overrides 2 pi on interior edges
@@ -41,6 +44,10 @@ struct Prescriptions {
   /// four vertices are fixed (FIXV) keeps the shape they give it, however thin (Sec. 5.4 with a
   /// given boundary), so theta_b only governs the tets that can still move.
   std::vector<int> unbounded_tets;
+  /// Tets whose bounds are lowered below theta_bound: theta >= low and theta <= pi - high, with
+  /// low, high in [0, theta_bound]. Flattening lowers them where the fixed geometry leaves the
+  /// tet no room for theta_bound (flatten::Options::relax_bounds); the rows stay the same.
+  std::vector<TetBound> tet_bounds;
 };
 
 /// Convert the prescriptions a field carries (global vertex ids) to topology terms.
@@ -62,7 +69,7 @@ using SparseRowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 /// - d: cell_cofactor (row 6 t + column, C_ij for kFacePair[column]), cell_vertex_sum
 ///   (row 4 t + v, the solid angle at local vertex v), bounds (when theta_bound > 0: rows
 ///   2 a and 2 a + 1 for angle a = 6 t + column: theta - theta_b and pi - theta_b - theta,
-///   with theta_b 0 for the unbounded tets).
+///   with theta_b 0 for the unbounded tets and the lowered value for Prescriptions::tet_bounds).
 /// Within a Jacobian row, column indices are sorted. evaluate and jacobian are OpenMP
 /// parallel, allocation-free after the first call, and give bitwise the same result for any
 /// thread count. evaluate uses a per-set scratch buffer (the corner cosines), so concurrent

@@ -55,6 +55,12 @@ struct Options {
   /// Stop when every constraint holds to this (|c| for equalities, max(0, -d) for inequalities);
   /// a tenth of the 1e-6 the reconstruction figures ask for.
   double tolerance = 1e-7;
+  /// When a phase after the first fails to halve the largest violation and bound rows are still
+  /// violated, halve theta_b for the tets of those rows (down to theta_b / 64, then 0) and go on.
+  /// A fixed boundary can leave a tet no shape within theta_b (untangling TetGen and IPC meshes:
+  /// knight_tetgen_1.6k stalled at 0.056 rad for 11 phases); without this the run ends unconverged.
+  /// The Report counts the relaxed tets; their bound rows hold with the lowered value.
+  bool relax_bounds = true;
   int max_phases = 12;          ///< the paper needed 2-3 ("A solution is usually attained after two or three phases")
   /// Iteration cap per phase; 0 = solver default (lbfgs 2000 as Table 2's "2 x 2k", gauss_newton 100).
   int max_iterations = 0;
@@ -86,6 +92,8 @@ struct Report {
   int iterations = 0;            ///< over all phases
   double seconds = 0;
   double theta_bound = 0;        ///< the bound actually used
+  int relaxed_tets = 0;          ///< tets whose bound was lowered (Options::relax_bounds)
+  double min_tet_bound = 0;      ///< the lowest bound of any tet (theta_bound when none was lowered)
   double distance = 0;           ///< f against the input angles
   double rms_change = 0;         ///< sqrt(mean (theta - theta_input)^2), radians
   double max_change = 0;         ///< max |theta - theta_input|, radians
