@@ -39,6 +39,9 @@ void write_stats(const std::string& path, const fl::Report& r, const fl::Options
   s.set("iterations", r.iterations);
   s.set("seconds", V{r.seconds});
   s.set("options.theta_b", V{r.theta_bound});
+  s.set("options.relax_bounds", V{o.relax_bounds});
+  s.set("relaxed_tets", r.relaxed_tets);
+  s.set("min_tet_bound", V{r.min_tet_bound});
   s.set("options.tolerance", V{o.tolerance});
   s.set("options.alpha", V{o.alpha});
   s.set("distance", V{r.distance});
@@ -69,6 +72,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-iter", opt.max_iterations, "iterations per phase [lbfgs 2000, gn 100]")->check(CLI::PositiveNumber);
   app.add_option("--lbfgs-memory", opt.lbfgs_memory, "L-BFGS memory")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_flag("--no-immersion", no_immersion, "without a usable VPOS, do not look for an immersion by reconstruction (lengths space / lbfgs instead)");
+  app.add_flag("--no-relax", [&](std::int64_t) { opt.relax_bounds = false; },
+               "never lower theta_b for the tets whose prescriptions leave no room for it (by default a phase that stalls on "
+               "bound rows halves those tets' bound, down to theta_b/64, then 0)");
   app.add_flag("--best-effort", best_effort, "write the best solution (with a warning) even if the tolerance is not met");
   app.add_option("--log", log_path, "write the convergence history (Figure 1) as CSV");
   app.add_option("--stats", stats_path, "write a JSON summary");
