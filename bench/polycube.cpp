@@ -8,7 +8,7 @@
 // seconds. The sphere rows end with the log-log slope of total time against tets.
 // --match S (repeatable) keeps the surfaces whose name contains S; --edit-only stops after
 // angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces).
-// Usage: polycube [--timeout S] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
+// Usage: polycube [--timeout S] [--no-relax] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
 #include "test_support.hpp"
 
@@ -51,6 +51,7 @@ struct OutOfTime {
 };
 
 bool g_edit_only = false;  ///< --edit-only
+bool g_relax = true;       ///< --no-relax: flatten keeps theta_b for every tet (Options::relax_bounds)
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
 /// stops (OutOfTime, reported in the row) after `flatten_budget` seconds.
@@ -83,6 +84,7 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   t = Clock::now();
   dihedra::flatten::Options fo;
   fo.immersion = dihedra::reconstruct::positions_for_flattening;
+  fo.relax_bounds = g_relax;
   fo.on_progress = [flatten_budget](const dihedra::flatten::Progress& p) {
     if (p.seconds > flatten_budget) throw OutOfTime{p.max_violation};
   };
@@ -165,6 +167,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--timeout") && i + 1 < argc) timeout = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--match") && i + 1 < argc) match.emplace_back(argv[++i]);
     else if (!std::strcmp(argv[i], "--edit-only")) g_edit_only = true;
+    else if (!std::strcmp(argv[i], "--no-relax")) g_relax = false;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

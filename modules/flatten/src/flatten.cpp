@@ -103,7 +103,7 @@ private:
 bool relax_stalled_bounds(Problem& problem, const DihedralAngles& theta, const Options& o, int phase_in_run, double start_violation,
                           double end_violation, std::vector<std::string>& notes) {
   if (!o.relax_bounds || phase_in_run < 2 || end_violation <= kLaterPhaseProgress * start_violation) return false;
-  const int relaxed = problem.relax_bounds(theta, o.tolerance);
+  const int relaxed = problem.relax_bounds(theta, o.tolerance, end_violation);
   if (relaxed == 0) return false;
   notes.push_back(fmt::format("phase {}: stalled at {:.3g}; theta_b halved for {} tets ({} in all, lowest bound {:.4g})", phase_in_run,
                               end_violation, relaxed, problem.n_relaxed_tets(), problem.min_tet_bound()));

@@ -87,11 +87,16 @@ Problem::Problem(const format::AngleField& field, double theta_bound, double alp
   ineq_rows_ = classify(Jd, topology_, [this](int r) { return set_->inequality_family(r); });
 }
 
-int Problem::relax_bounds(const DihedralAngles& theta, double threshold) {
+int Problem::relax_bounds(const DihedralAngles& theta, double threshold, double stalled_violation) {
   if (!(theta_bound_ > 0)) return 0;
   Eigen::VectorXd c, d;
   set_->evaluate(theta, c, d);
   const auto [first, count] = set_->rows_of(angles::Family::bounds);
+  // The first relaxation only where the bounds share in the stall: when the bound rows are far
+  // below the largest violation, lowering them only lets the angles wander further.
+  double worst_bound = 0;
+  for (int r = first; r < first + count; ++r) worst_bound = std::max(worst_bound, -d[r]);
+  if (relaxed_.empty() && worst_bound < kBoundShareOfStall * stalled_violation) return 0;
   std::vector<std::array<char, 2>> hit(static_cast<std::size_t>(n_tets()), {0, 0});
   for (int r = first; r < first + count; ++r)
     if (-d[r] > threshold && ineq_rows_[r].tet >= 0) hit[static_cast<std::size_t>(ineq_rows_[r].tet)][(r - first) % 2] = 1;

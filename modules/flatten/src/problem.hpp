@@ -20,6 +20,12 @@ inline constexpr int kParallelTets = 2048;
 
 /// Problem::relax_bounds halves a tet's bound at most this often before dropping it.
 inline constexpr int kMaxBoundHalvings = 6;
+/// ... and relaxes the first time only when the bound rows' largest violation is at least this
+/// share of the stalled violation. Measured: a thin tet whose prescribed corners leave no room for theta_b stalls
+/// with its bound rows at 0.21 of the largest violation (relaxing fixes it); the polycube of a
+/// 5k-tet TetGen icosphere stalls on edge sums with the bound rows at 0.075 (relaxing there
+/// left L-BFGS at 0.05 instead of converging).
+inline constexpr double kBoundShareOfStall = 0.15;
 
 /// W = I + S^T S (6 x 6): f_t = (theta - theta*)^T W (theta - theta*) sums the squared
 /// change of the 6 dihedral angles and of the 4 solid angles omega_i = theta_jk + theta_kl +
@@ -56,8 +62,9 @@ public:
 
   /// Halve the lower (upper) bound of every tet with a lower (upper) bound row violated by more
   /// than `threshold` at `theta` (a bound never goes below theta_b / 2^kMaxBoundHalvings; then
-  /// it is 0). Rows and their Jacobian pattern stay the same. Returns how many tets were relaxed.
-  int relax_bounds(const DihedralAngles& theta, double threshold);
+  /// it is 0); the first time only if the bound rows carry kBoundShareOfStall of `stalled_violation`.
+  /// Rows and their Jacobian pattern stay the same. Returns how many tets were relaxed.
+  int relax_bounds(const DihedralAngles& theta, double threshold, double stalled_violation);
   /// Tets whose bound is below theta_b, and the smallest bound.
   int n_relaxed_tets() const { return static_cast<int>(relaxed_.size()); }
   double min_tet_bound() const;
