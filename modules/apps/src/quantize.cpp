@@ -283,6 +283,17 @@ QuantizeReport report_of(const format::CompressedField& f, const std::vector<Gro
   return r;
 }
 
+/// The container of a compressed `field` without its angle groups: counts, the tets (CONN) and the
+/// provenance; the .daf's other ancillary chunks (vpos, ...) describe the source: not kept.
+format::CompressedField container_of(const format::AngleField& field) {
+  format::CompressedField f;
+  f.n_vertices = field.n_vertices;
+  f.n_tets = static_cast<std::uint64_t>(field.tets.rows());
+  f.connectivity = detail::encode_tets(field.tets);
+  f.provenance = field.provenance;
+  return f;
+}
+
 /// The compressed field of `field` in its own tet order.
 Quantized encode(const format::AngleField& field, const QuantizeOptions& o) {
   const angles::Topology topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
@@ -290,10 +301,7 @@ Quantized encode(const format::AngleField& field, const QuantizeOptions& o) {
   const double* theta = field.angles.data();  // row major: slot 6 t + c
   Quantized out;
   format::CompressedField& f = out.file;
-  f.n_vertices = field.n_vertices;
-  f.n_tets = static_cast<std::uint64_t>(field.tets.rows());
-  f.connectivity = detail::encode_tets(field.tets);
-  f.provenance = field.provenance;  // the .daf's other ancillary chunks (vpos, ...) describe the source: not kept
+  f = container_of(field);
   using Sel = format::AngleSelection;
   std::vector<std::pair<Sel, int>> plan{{Sel::all, o.bits}};
   if (o.boundary_bits >= 0) plan = {{Sel::interior_edges, o.bits}, {Sel::boundary_edges, o.boundary_bits}};
@@ -318,13 +326,10 @@ Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& 
   const angles::Topology topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
   Quantized out;
   format::CompressedField& f = out.file;
-  f.n_vertices = field.n_vertices;
-  f.n_tets = static_cast<std::uint64_t>(field.tets.rows());
-  f.connectivity = detail::encode_tets(field.tets);
-  f.provenance = field.provenance;
+  f = container_of(field);
   detail::PlacementStats stats;
   f.groups.push_back(detail::encode_placement(field.tets, topo, *field.positions, o.bits, &stats));
-  const Positions decoded_positions = detail::decode_placement(f.groups[0], field.tets, topo, "quantize: placement");
+  const Positions& decoded_positions = stats.decoded;  // the encoder ran the decoder's arithmetic
   const DihedralAngles decoded_angles = angles::dihedral_angles(decoded_positions, field.tets);
   const std::vector<double> decoded(decoded_angles.data(), decoded_angles.data() + decoded_angles.size());
   GroupSlots all;
@@ -384,7 +389,6 @@ format::AngleField dequantize(const format::CompressedField& file, const std::st
   }
   field.angles.resize(field.tets.rows(), 6);
   std::copy(values.begin(), values.end(), field.angles.data());
-  field.provenance = file.provenance;
   return field;
 }
 

@@ -376,6 +376,7 @@ format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topo
   }
   g.stream = enc.finish();
   s.rms_vertex_error = s.n_placed ? std::sqrt(squared_error / static_cast<double>(s.n_placed)) : 0.0;
+  s.decoded = placer.positions();
   if (stats) *stats = s;
   return g;
 }

@@ -33,6 +33,7 @@ struct PlacementStats {
   std::uint64_t n_escaped = 0;    ///< of them, vertices sent raw because no candidate kept every tet positive
   std::uint64_t n_seed_vertices = 0;  ///< raw vertices of the first tet of each component
   double rms_vertex_error = 0;    ///< decoded against source positions, over the placed vertices
+  Positions decoded;              ///< what decode_placement gives for the group (the encoder's own run of it)
 };
 
 /// Placement group (selection all, coding 2) of the tets T (any order: they are visited depth
