@@ -8,7 +8,7 @@
 // seconds. The sphere rows end with the log-log slope of total time against tets.
 // --match S (repeatable) keeps the surfaces whose name contains S; --edit-only stops after
 // angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces).
-// Usage: polycube [--timeout S] [--no-relax] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
+// Usage: polycube [--timeout S] [--no-relax] [--verbose] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
 #include "test_support.hpp"
 
@@ -52,6 +52,7 @@ struct OutOfTime {
 
 bool g_edit_only = false;  ///< --edit-only
 bool g_relax = true;       ///< --no-relax: flatten keeps theta_b for every tet (Options::relax_bounds)
+bool g_verbose = false;    ///< --verbose: flatten's progress on stderr, every 10th iteration
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
 /// stops (OutOfTime, reported in the row) after `flatten_budget` seconds.
@@ -86,6 +87,9 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   fo.immersion = dihedra::reconstruct::positions_for_flattening;
   fo.relax_bounds = g_relax;
   fo.on_progress = [flatten_budget](const dihedra::flatten::Progress& p) {
+    if (g_verbose && p.iteration % 10 == 0)
+      fmt::print(stderr, "  phase {} it {:4} {:7.2f} s E {:.4e} max violation {:.2e}\n", p.phase, p.iteration, p.seconds, p.energy,
+                 p.max_violation);
     if (p.seconds > flatten_budget) throw OutOfTime{p.max_violation};
   };
   dihedra::flatten::Report fl;
@@ -168,6 +172,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--match") && i + 1 < argc) match.emplace_back(argv[++i]);
     else if (!std::strcmp(argv[i], "--edit-only")) g_edit_only = true;
     else if (!std::strcmp(argv[i], "--no-relax")) g_relax = false;
+    else if (!std::strcmp(argv[i], "--verbose")) g_verbose = true;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

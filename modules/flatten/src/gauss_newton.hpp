@@ -20,7 +20,11 @@ namespace dihedra::flatten::detail {
 inline constexpr double kDirectFlopLimit = 3e9;
 
 struct GaussNewtonSettings {
-  int max_iterations = 100;
+  /// Phase 1 runs until the decrease stalls: capping it at 100 steps and resetting Theta*
+  /// froze a half-done fit (alien_ipc_49k decoded from 2 bits per angle: 100 steps left f at
+  /// 17,991 and a vertex error of 9.6e-2; running on, the phase ended by itself at step 122,
+  /// f 15,842, vertex error 9.7e-3).
+  int max_iterations = 1000;
   /// A phase ends after two accepted steps that each lower E by less than this fraction of E
   /// (past it, f changes in its sixth digit: on a 44k-tet ball, 1e-6 took 6 steps instead of 4
   /// for a change of f by 2e-6 of itself).
