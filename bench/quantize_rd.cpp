@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The rate-distortion table of mesh compression (Sec. 5.5, Figures 8-9): for a generated cube
 // (cube_mesh(20, 0.2): 48,000 tets, like Figure 8's 47k) and every valid mesh of
-// ../shared/data/tet, at 2, 3, 4, 6 and 8 bits per angle, each coding of apps::quantize, then
+// ../shared/data (tet/, the TetGen meshes of surface/, polycube/), at 2, 3, 4, 6 and 8 bits per angle, each coding of apps::quantize, then
 // decode -> flatten -> reconstruct, in process (the pipeline of Makefile.pipeline's
 // compression section). Per row: geometry bits per vertex (every QANG chunk: codebooks and
 // indices; connectivity is reported apart), rms / max dihedral-angle error of the
@@ -9,8 +9,9 @@
 // similarity fit relative to the bounding-box diagonal, inverted tets, flatten time.
 // Baseline in the same run: uniform quantization of the positions on the bounding box at the
 // same geometry bits per vertex (floor of the angle row's rate, split over x, y, z).
-// Usage: quantize_rd [--bits B ...] [--coding NAME ...] [--max-tets N] [--no-cube] [--no-data]
-//                    [--cube N] [--timing N] [MESH ...]
+// Usage: quantize_rd [--bits B ...] [--coding NAME ...] [--min-tets N] [--max-tets N] [--only-tet]
+//                    [--no-cube] [--no-data] [--cube N] [--timing N] [MESH ...]
+//   --min-tets / --max-tets: the shared meshes with that many tets only; --only-tet: tet/ only
 //   codings: paper (packed, the paper); lossless variants of it (the same indices): range-none
 //   (range coded, one model), range-col, range-closing, range-tet, range (the default context,
 //   tet-closing); lossy variants: bnd (interior bits - 1, boundary bits, range), bnd+ (interior
@@ -23,6 +24,7 @@
 //   --write-cube N FILE: write cube_mesh(N, 0.2) to FILE (any mesh format) and stop
 //   --rates-only: print the geometry bits per vertex of each coding, without decoding
 //   --flatten-phases N: cap of the flattening phases per decode (default 3; the tool's is 12)
+//   --max-iter N: iterations per flattening phase (default: the solver's, Gauss-Newton 100)
 //   --timing N: only time encode + decode + flatten + reconstruct of cube_mesh(N, 0.2) at 4 bits
 #include "test_support.hpp"
 
@@ -100,9 +102,10 @@ Positions quantize_positions(const Positions& V, int bits) {
 /// reconstruction lets Gauss-Newton continue in positions space.
 /// Phases are capped (--flatten-phases, default 3) so that a decode on which flattening
 /// stalls cannot hold the table up for an hour; such rows say NOT-CONVERGED.
-int g_flatten_phases = 3;
+int g_flatten_phases = 3, g_max_iterations = 0;
 flatten::Options flatten_options() {
   flatten::Options o;
+  o.max_iterations = g_max_iterations;
   o.immersion = reconstruct::positions_for_flattening;
   o.max_phases = g_flatten_phases;
   return o;
@@ -304,18 +307,21 @@ void timing(int n) {
 int main(int argc, char** argv) {
   std::vector<int> bit_list;
   std::vector<std::string> codings, paths;
-  long max_tets = 1L << 40;
-  bool cube = true, data = true, rates_only = false;
+  long min_tets = 0, max_tets = 1L << 40;
+  bool cube = true, data = true, rates_only = false, only_tet = false;
   int cube_n = 20;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--bits" && i + 1 < argc) bit_list.push_back(std::stoi(argv[++i]));
     else if (a == "--coding" && i + 1 < argc) codings.push_back(argv[++i]);
     else if (a == "--max-tets" && i + 1 < argc) max_tets = std::stol(argv[++i]);
+    else if (a == "--min-tets" && i + 1 < argc) min_tets = std::stol(argv[++i]);
+    else if (a == "--only-tet") only_tet = true;
     else if (a == "--cube" && i + 1 < argc) cube_n = std::stoi(argv[++i]);
     else if (a == "--no-cube") cube = false;
     else if (a == "--rates-only") rates_only = true;
     else if (a == "--flatten-phases" && i + 1 < argc) g_flatten_phases = std::stoi(argv[++i]);
+    else if (a == "--max-iter" && i + 1 < argc) g_max_iterations = std::stoi(argv[++i]);
     else if (a == "--write-cube" && i + 2 < argc) {  // the generated cube as a mesh file, for the tools
       const int n = std::stoi(argv[++i]);
       format::write_tet_mesh(argv[++i], test::cube_mesh(n, 0.2, 1));
@@ -325,6 +331,14 @@ int main(int argc, char** argv) {
     else if (a == "--timing" && i + 1 < argc) {
       timing(std::stoi(argv[++i]));
       return 0;
+    } else if (a == "--help" || a == "-h") {
+      fmt::print("quantize_rd: the rate-distortion table of angles-quantize; see the comment at the top of bench/quantize_rd.cpp\n"
+                 "usage: quantize_rd [--bits B ...] [--coding NAME ...] [--min-tets N] [--max-tets N] [--only-tet] [--no-cube]\n"
+                 "                   [--no-data] [--cube N] [--flatten-phases N] [--max-iter N] [--rates-only] [--timing N] [MESH ...]\n");
+      return 0;
+    } else if (a.rfind("--", 0) == 0) {
+      fmt::print(stderr, "quantize_rd: unknown option {} (see --help)\n", a);
+      return 2;
     } else paths.push_back(a);
   }
   if (bit_list.empty()) bit_list = {2, 3, 4, 6, 8};
@@ -339,13 +353,20 @@ int main(int argc, char** argv) {
     // ../shared/data/tet: from $DIHEDRA_SHARED_DATA, else next to the repository (run from its root).
     if (!test::shared_data() && std::filesystem::is_directory("../shared/data")) setenv("DIHEDRA_SHARED_DATA", "../shared/data", 0);
     for (const auto& p : test::shared_tet_meshes())
-      if (p.find("/tet/") != std::string::npos) paths.push_back(p);
-    if (paths.empty()) fmt::print("# no ../shared/data/tet meshes found (set DIHEDRA_SHARED_DATA)\n");
+      if (!only_tet || p.find("/tet/") != std::string::npos) paths.push_back(p);
+    if (paths.empty()) fmt::print("# no ../shared/data meshes found (set DIHEDRA_SHARED_DATA)\n");
   }
+  // Smallest first, so that a run stopped early has the most rows.
+  std::vector<std::pair<std::string, TetMesh>> meshes;
   for (const auto& p : paths) {
-    const TetMesh mesh = format::read_tet_mesh(p);
-    if (mesh.T.rows() > max_tets) continue;
-    run_one(std::filesystem::path(p).filename().string(), mesh);
+    try {
+      TetMesh mesh = format::read_tet_mesh(p);
+      if (mesh.T.rows() <= max_tets && mesh.T.rows() >= min_tets) meshes.emplace_back(p, std::move(mesh));
+    } catch (const std::exception& e) {
+      fmt::print("# skipped {}: {}\n", p, e.what());
+    }
   }
+  std::stable_sort(meshes.begin(), meshes.end(), [](const auto& a, const auto& b) { return a.second.T.rows() < b.second.T.rows(); });
+  for (const auto& [p, mesh] : meshes) run_one(std::filesystem::path(p).filename().string(), mesh);
   return 0;
 }
