@@ -3,6 +3,7 @@
 // The container (header, chunk framing, CRCs, END) is the one of the .daf format
 // (ANGLEFIELD.md sections 3-5), so its constants and helpers are shared through daf_layout.hpp.
 #include "daf_layout.hpp"
+#include "daf_rules.hpp"
 #include "le_bytes.hpp"
 
 #include <dihedra/core/errors.hpp>
@@ -39,10 +40,13 @@ struct GroupProblem {
   std::string text;
 };
 
-enum class QKind { CONN, QANG, hist, END, unknown };
+constexpr std::size_t kBoundPayload = 8;  // bnds: theta_b f64
+
+enum class QKind { CONN, QANG, bnds, hist, END, unknown };
 QKind qkind_of(std::string_view tag) {
   if (tag == "CONN") return QKind::CONN;
   if (tag == "QANG") return QKind::QANG;
+  if (tag == "bnds") return QKind::bnds;
   if (tag == "hist") return QKind::hist;
   if (tag == "END ") return QKind::END;
   return QKind::unknown;
@@ -128,7 +132,7 @@ std::optional<std::string> groups_problem(const std::vector<QuantizedAngles>& gr
 Bytes header_bytes(const CompressedField& f) {
   Bytes h(kQMagic.begin(), kQMagic.end());
   put_u16(h, required_major(f));
-  put_u16(h, 0);
+  put_u16(h, required_minor(f));
   put_u32(h, 0);
   put_u64(h, f.n_vertices);
   put_u64(h, f.n_tets);
@@ -155,6 +159,12 @@ Bytes group_payload(const QuantizedAngles& g) {
   return b;
 }
 
+Bytes bound_payload(double theta_b) {
+  Bytes b;
+  put_f64(b, theta_b);
+  return b;
+}
+
 Bytes hist_payload(const std::vector<std::string>& lines) {
   Bytes b;
   for (std::size_t i = 0; i < lines.size(); ++i) {
@@ -177,6 +187,8 @@ void validate(const CompressedField& f, const std::string& name) {
   if (auto p = groups_problem(f.groups)) bad(*p);
   for (std::size_t i = 0; i < f.groups.size(); ++i)
     if (auto p = group_problem(f.groups[i], f.n_tets)) bad(fmt::format("QANG group {}: {}", i, p->text));
+  if (f.theta_bound)
+    if (auto p = check_theta_bound(*f.theta_bound)) bad("bnds: " + p->text);
   for (const auto& line : f.provenance)
     if (line.find('\n') != std::string::npos) bad("a provenance line contains a line feed");
   for (const auto& c : f.unknown_chunks)
@@ -194,6 +206,10 @@ CompressedSize compressed_size(const CompressedField& f) {
     s.geometry += p;
     s.codebooks += 8 * stored_samples(g);
     s.total += framed(p);
+  }
+  if (f.theta_bound) {
+    s.geometry += kBoundPayload;
+    s.total += framed(kBoundPayload);
   }
   if (!f.provenance.empty()) s.total += framed(hist_payload(f.provenance).size());
   for (const auto& c : f.unknown_chunks) s.total += framed(c.payload.size());
@@ -228,6 +244,7 @@ void write_compressed_field(std::ostream& out, const CompressedField& f, const s
   put(header.data(), header.size());
   chunk("CONN", conn_payload(f));
   for (const auto& g : f.groups) chunk("QANG", group_payload(g));
+  if (f.theta_bound) chunk("bnds", bound_payload(*f.theta_bound));
   if (!f.provenance.empty()) chunk("hist", hist_payload(f.provenance));
   for (const auto& c : f.unknown_chunks) chunk(c.tag, c.payload);
   Bytes end;
@@ -259,7 +276,7 @@ public:
   CompressedField read() {
     CompressedField f;
     const Bytes header = read_header(f);
-    bool seen_conn = false, seen_hist = false;
+    bool seen_conn = false, seen_hist = false, seen_bnds = false;
     std::uint32_t n_chunks = 0;
     for (;;) {
       const std::uint64_t start = pos_;
@@ -272,7 +289,8 @@ public:
       const QKind kind = qkind_of(tag);
       if (kind == QKind::unknown && is_critical(tag))
         fail(start, fmt::format("unknown critical chunk {} (upper-case first letter): written by a newer writer", tag));
-      if ((kind == QKind::CONN && seen_conn) || (kind == QKind::hist && seen_hist)) fail(start, fmt::format("duplicate chunk {}", tag));
+      if ((kind == QKind::CONN && seen_conn) || (kind == QKind::hist && seen_hist) || (kind == QKind::bnds && seen_bnds))
+        fail(start, fmt::format("duplicate chunk {}", tag));
       if (kind == QKind::QANG && f.groups.size() == kMaxGroups) fail(start, fmt::format("more than {} QANG chunks", kMaxGroups));
       const std::uint64_t size = get_u64(head + kOffPayloadSize);
       if (auto p = size_problem(kind, size)) fail(start + kOffPayloadSize, fmt::format("chunk {}: {}", tag, *p));
@@ -287,6 +305,11 @@ public:
         case QKind::CONN: decode_conn(payload, payload_start, f); seen_conn = true; break;
         case QKind::QANG: f.groups.push_back(decode_group(payload, payload_start, f.n_tets, tag)); break;
         case QKind::hist: decode_hist(payload, f); seen_hist = true; break;
+        case QKind::bnds:
+          f.theta_bound = get_f64(payload.data());
+          if (auto p = check_theta_bound(*f.theta_bound)) fail(payload_start, "chunk bnds: " + p->text);
+          seen_bnds = true;
+          break;
         case QKind::unknown: f.unknown_chunks.push_back({tag, std::move(payload)}); break;
         case QKind::END:
           check_end(payload, payload_start, header, n_chunks);
@@ -348,6 +371,9 @@ private:
         if (size < kGroupHeader + 8 || size > most) return fmt::format("payload_size {} is not in [{}, {}]", size, kGroupHeader + 8, most);
         return std::nullopt;
       }
+      case QKind::bnds:
+        if (size != kBoundPayload) return fmt::format("payload_size {} is not {}", size, kBoundPayload);
+        return std::nullopt;
       case QKind::hist:
         if (size > kMaxHistBytes) return fmt::format("payload_size {} exceeds the limit {} bytes", size, kMaxHistBytes);
         return std::nullopt;
@@ -454,6 +480,8 @@ std::uint16_t required_major(const CompressedField& f) {
   const bool placement = std::any_of(f.groups.begin(), f.groups.end(), [](const QuantizedAngles& g) { return g.coding == IndexCoding::placement; });
   return placement ? 2 : 1;
 }
+
+std::uint16_t required_minor(const CompressedField& f) { return f.theta_bound ? 1 : 0; }
 
 CompressedField read_compressed_field(std::istream& in, const std::string& name) { return CompressedReader(in, name).read(); }
 

@@ -222,6 +222,12 @@ TEST_CASE("quantize: bad options and prescriptions are refused") {
   o.context = apps::IndexContext::automatic;  // which then picks tet alone
   CHECK(apps::quantize(field, o).file.groups[0].context == static_cast<std::uint8_t>(apps::IndexContext::tet));
   o = {};
-  field.theta_bound = 0.1;
+  field.edge_sums.push_back({0, 1, std::numbers::pi});
   CHECK_THROWS_WITH_AS((void)apps::quantize(field, o), doctest::Contains("prescriptions"), InvalidInput);
+  // A bound (BNDS) is kept, lowered to 90% of the sharpest angle (Kuhn tets: 45 deg).
+  field.edge_sums.clear();
+  field.theta_bound = 0.3;
+  CHECK(apps::quantize(field, o).file.theta_bound == 0.3);
+  field.theta_bound = 0.75;
+  CHECK(*apps::quantize(field, o).file.theta_bound == doctest::Approx(0.9 * std::numbers::pi / 4));
 }

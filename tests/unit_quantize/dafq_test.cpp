@@ -14,6 +14,7 @@
 #include <zlib.h>
 
 #include <cstring>
+#include <cmath>
 #include <sstream>
 
 using namespace dihedra;
@@ -28,7 +29,10 @@ format::CompressedField sample(bool two_groups) {
   if (two_groups) o.boundary_bits = 4;
   auto q = apps::quantize(angles::angle_field_of(test::cube_mesh(2, 0.2, 1)), o);
   q.file.provenance = {"mesh2angles cube.mesh", "angles-quantize --bits 3"};
-  if (two_groups) q.file.unknown_chunks.push_back({"zfut", {1, 2, 3}});
+  if (two_groups) {
+    q.file.unknown_chunks.push_back({"zfut", {1, 2, 3}});
+    q.file.theta_bound = 0.05;  // chunk bnds, minor version 1
+  }
   return q.file;
 }
 
@@ -76,6 +80,7 @@ void require_equal(const format::CompressedField& a, const format::CompressedFie
     CHECK(std::memcmp(x.codebook.data(), y.codebook.data(), 8 * x.codebook.size()) == 0);
     CHECK(x.stream == y.stream);
   }
+  CHECK(a.theta_bound == b.theta_bound);
   CHECK(a.provenance == b.provenance);
   REQUIRE(a.unknown_chunks.size() == b.unknown_chunks.size());
   for (std::size_t i = 0; i < a.unknown_chunks.size(); ++i) CHECK(a.unknown_chunks[i].payload == b.unknown_chunks[i].payload);
@@ -100,7 +105,8 @@ TEST_CASE("dafq: header and chunks follow the byte tables of the spec") {
   const Bytes magic{0x89, 'D', 'A', 'Q', 0x0D, 0x0A, 0x1A, 0x0A};
   CHECK(Bytes(b.begin(), b.begin() + 8) == magic);
   CHECK(b[8] == 1);
-  CHECK(b[10] == 0);
+  CHECK(b[10] == 1);  // the chunk bnds
+  CHECK(to_bytes(sample(false))[10] == 0);
   CHECK(u64_at(b, 16) == f.n_vertices);
   CHECK(u64_at(b, 24) == f.n_tets);
   // Walk the chunks: tag, crc of tag + size + payload, size, payload, zero pad to 8.
@@ -122,7 +128,7 @@ TEST_CASE("dafq: header and chunks follow the byte tables of the spec") {
     tags.push_back(tag);
     at += 16 + size + (8 - size % 8) % 8;
   }
-  CHECK(tags == std::vector<std::string>{"CONN", "QANG", "QANG", "hist", "zfut", "END "});
+  CHECK(tags == std::vector<std::string>{"CONN", "QANG", "QANG", "bnds", "hist", "zfut", "END "});
 }
 
 TEST_CASE("dafq: truncation at every byte is rejected") {
@@ -186,4 +192,21 @@ TEST_CASE("dafq: wrong inputs are named") {
   f = sample(false);
   f.groups.push_back(f.groups[0]);
   CHECK_THROWS_WITH_AS(format::validate(f, "mem"), doctest::Contains("only one"), InvalidInput);
+  for (const double bad : {std::nan(""), -0.1, 1.0}) {
+    f = sample(false);
+    f.theta_bound = bad;
+    CHECK_THROWS_WITH_AS(format::validate(f, "mem"), doctest::Contains("bnds: theta_b"), InvalidInput);
+  }
+  // A bnds chunk of the wrong size, or twice: rebuilt with valid CRCs by moving a good one.
+  f = sample(true);
+  f.unknown_chunks.clear();
+  const Bytes one = to_bytes(f);
+  const std::size_t bnds_at = [&] {
+    for (std::size_t at = 32;; at += 16 + u64_at(one, at + 8) + (8 - u64_at(one, at + 8) % 8) % 8)
+      if (std::string(one.begin() + static_cast<std::ptrdiff_t>(at), one.begin() + static_cast<std::ptrdiff_t>(at + 4)) == "bnds") return at;
+  }();
+  Bytes twice = one;
+  twice.insert(twice.begin() + static_cast<std::ptrdiff_t>(bnds_at), one.begin() + static_cast<std::ptrdiff_t>(bnds_at),
+               one.begin() + static_cast<std::ptrdiff_t>(bnds_at + 24));
+  CHECK(error_of(twice).find("duplicate chunk bnds") != std::string::npos);
 }

@@ -46,11 +46,14 @@ Outcome measure(const TetMesh& mesh, const TetIndices& T, const Positions& V) {
   return o;
 }
 
-Outcome round_trip(const TetMesh& mesh, const apps::QuantizeOptions& options) {
+/// keep_bound = false: the decoded field is flattened with the default bound, as if the file had
+/// no chunk bnds.
+Outcome round_trip(const TetMesh& mesh, const apps::QuantizeOptions& options, bool keep_bound = true) {
   const apps::Quantized q = apps::quantize(angles::angle_field_of(mesh), options);
   std::stringstream bytes;
   format::write_compressed_field(bytes, q.file, "mem");
   format::AngleField decoded = apps::dequantize(format::read_compressed_field(bytes, "mem"), "mem");
+  if (!keep_bound) decoded.theta_bound.reset();
   flatten::Options fo;  // as angles-flatten: an immersion by reconstruction once the angles allow one
   fo.immersion = reconstruct::positions_for_flattening;
   const flatten::Report fr = flatten::flatten(decoded, fo);
@@ -84,6 +87,38 @@ TEST_CASE("quantize pipeline: 4 bits reconstruct a small mesh without inverted t
   CHECK(two.inverted == 0);
   CHECK(two.rms_deg > 1.5 * four.rms_deg);
   CHECK(two.vertex > four.vertex);
+}
+
+TEST_CASE("quantize pipeline: a source sharper than theta_b is flattened with a bound it respects") {
+  // cube_mesh(3) with an interior vertex pulled towards the bottom face: flat tets whose
+  // sharpest angles lie far below flattening's default 0.1 rad.
+  TetMesh mesh = test::cube_mesh(3);
+  mesh.V(21, 2) = 0.01;  // vertex (1, 1, 1) of the 4 x 4 x 4 grid, from z = 1/3
+  const format::AngleField field = angles::angle_field_of(mesh);
+  REQUIRE(angles::tet_quality(mesh.V, mesh.T).n_inverted == 0);
+  const double sharpest = std::min(field.angles.minCoeff(), std::numbers::pi - field.angles.maxCoeff());
+  REQUIRE(sharpest < 0.05);
+  apps::QuantizeOptions o;
+  o.bits = 8;
+  const apps::Quantized q = apps::quantize(field, o);
+  REQUIRE(q.file.theta_bound);
+  CHECK(*q.file.theta_bound == doctest::Approx(0.9 * sharpest));
+  std::stringstream bytes;
+  format::write_compressed_field(bytes, q.file, "mem");
+  CHECK(bytes.str()[10] == 1);  // minor version 1: the chunk bnds
+  CHECK(apps::dequantize(format::read_compressed_field(bytes, "mem"), "mem").theta_bound == q.file.theta_bound);
+  // With the stored bound the sharp tets come back; with the default one they are pushed out to
+  // 0.1 rad and the error stays above the quantization's.
+  const Outcome bounded = round_trip(mesh, o), pushed = round_trip(mesh, o, false);
+  MESSAGE("8 bits, bound " << *q.file.theta_bound << ": rms " << bounded.rms_deg << " deg, vertex " << bounded.vertex
+                           << "; default bound: rms " << pushed.rms_deg << " deg, vertex " << pushed.vertex);
+  CHECK(bounded.converged);
+  CHECK(bounded.inverted == 0);
+  CHECK(bounded.rms_deg < 0.5);
+  CHECK(bounded.rms_deg < 0.5 * pushed.rms_deg);
+  // A plain mesh needs no chunk: the file stays version 1.0.
+  const apps::Quantized plain = apps::quantize(angles::angle_field_of(test::cube_mesh(3)), o);
+  CHECK_FALSE(plain.file.theta_bound);
 }
 
 TEST_CASE("quantize pipeline: the tools chain through a .dafq") {

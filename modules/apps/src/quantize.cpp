@@ -9,6 +9,7 @@
 #include <dihedra/apps/quantize.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
+#include <dihedra/flatten/flatten.hpp>
 
 #include <algorithm>
 #include <array>
@@ -117,10 +118,10 @@ void check_options(const format::AngleField& field, const QuantizeOptions& o) {
       throw InvalidInput("quantize: placement coding does not combine with boundary bits, omitted closing angles, noise shaping "
                          "or a rate weight");
   }
-  const bool prescribed = !field.edge_sums.empty() || !field.corner_angles.empty() || field.theta_bound ||
-                          !field.fixed_vertices.empty() || !field.face_labels.empty();
+  const bool prescribed = !field.edge_sums.empty() || !field.corner_angles.empty() || !field.fixed_vertices.empty() ||
+                          !field.face_labels.empty();
   if (prescribed)
-    throw InvalidInput("quantize: the field carries prescriptions (ESUM, CANG, BNDS, FIXV or PLAB), which .dafq 1.0 does not store; "
+    throw InvalidInput("quantize: the field carries prescriptions (ESUM, CANG, FIXV or PLAB), which .dafq does not store; "
                        "compress the plain field of a mesh (mesh2angles output)");
 }
 
@@ -156,6 +157,7 @@ format::AngleField in_coding_order(const format::AngleField& field) {
     }
   }
   out.positions = field.positions;  // vertex ids are kept: the noise shaper still needs them
+  out.theta_bound = field.theta_bound;
   out.provenance = field.provenance;
   return out;
 }
@@ -283,10 +285,28 @@ QuantizeReport report_of(const format::CompressedField& f, const std::vector<Gro
   return r;
 }
 
-/// The container of a compressed `field` without its angle groups: counts, the tets (CONN) and the
-/// provenance; the .daf's other ancillary chunks (vpos, ...) describe the source: not kept.
+/// The container of a compressed `field` without its angle groups: counts, the tets (CONN), the
+/// flattening bound and the provenance; the .daf's other ancillary chunks (vpos, ...) describe
+/// the source: not kept.
+/// The bound theta_b to flatten the decoded field with (chunk bnds, DAFQ.md 6.3): the field's
+/// BNDS, else flattening's default, lowered to 90% of the source's sharpest angle (the smallest
+/// of theta and pi - theta) so that the source stays inside it. Otherwise flattening must push
+/// every sharper angle out to the bound, far from the source: anchor_tetgen_1.7k (angles down
+/// to 0.0055 deg) decoded from 8 bits did not flatten at all (822 tets inverted), and
+/// hand_tetgen_7k (0.16 deg) kept an error of 1.05 deg rms whatever the bits; with the lowered
+/// bound they flatten to 0.086 and 0.077 deg rms, 0 inverted. None when it is the default.
+std::optional<double> flattening_bound(const format::AngleField& field) {
+  const double base = field.theta_bound.value_or(flatten::kDefaultThetaBound);
+  if (field.angles.size() == 0) return field.theta_bound;
+  const double sharpest = std::min(field.angles.minCoeff(), std::numbers::pi - field.angles.maxCoeff());
+  const double bound = std::min(base, 0.9 * std::max(sharpest, 0.0));
+  if (!field.theta_bound && bound >= base) return std::nullopt;
+  return bound;
+}
+
 format::CompressedField container_of(const format::AngleField& field) {
   format::CompressedField f;
+  f.theta_bound = flattening_bound(field);
   f.n_vertices = field.n_vertices;
   f.n_tets = static_cast<std::uint64_t>(field.tets.rows());
   f.connectivity = detail::encode_tets(field.tets);
@@ -372,6 +392,7 @@ format::AngleField dequantize(const format::CompressedField& file, const std::st
     throw FormatError(fmt::format("{}: the decoded tets are not a valid mesh: {}", name, e.what()));
   }
   field.provenance = file.provenance;
+  field.theta_bound = file.theta_bound;
   if (file.groups.size() == 1 && file.groups[0].coding == format::IndexCoding::placement) {
     const Positions decoded = detail::decode_placement(file.groups[0], field.tets, topo, name + ": chunk QANG (placement)");
     field.angles = angles::dihedral_angles(decoded, field.tets);

@@ -8,6 +8,7 @@
 #include "quantize_streams.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
+#include <dihedra/flatten/flatten.hpp>
 #include <dihedra/apps/quantize.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
@@ -220,7 +221,7 @@ private:
 
 /// Flattening's default bound theta_b (0.1 rad, Table 2): decoded angles inside it need no
 /// correction. A tet whose source is already sharper keeps 90% of its own extremes as its floor.
-constexpr double kAngleFloor = 0.1;
+constexpr double kAngleFloor = flatten::kDefaultThetaBound;
 
 std::vector<double> angle_floors(const TetIndices& T, const Positions& V) {
   std::vector<double> floors(static_cast<std::size_t>(T.rows()));

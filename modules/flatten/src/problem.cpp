@@ -72,7 +72,7 @@ Problem::Problem(const format::AngleField& field, double theta_bound, double alp
   prescriptions_ = angles::prescriptions_of(field, topology_);
   // Table 2 uses theta_b = 0.1 for most examples; the field's BNDS chunk overrides it, the
   // option overrides both.
-  theta_bound_ = theta_bound >= 0 ? theta_bound : field.theta_bound.value_or(0.1);
+  theta_bound_ = theta_bound >= 0 ? theta_bound : field.theta_bound.value_or(kDefaultThetaBound);
   if (!(theta_bound_ < std::numbers::pi / 2))
     throw InvalidInput(fmt::format("flatten: theta_b must be in [0, pi/2) (got {})", theta_bound_));
   prescriptions_.theta_bound = theta_bound_;

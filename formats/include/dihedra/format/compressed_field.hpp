@@ -7,15 +7,17 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace dihedra::format {
 
 /// The newest version this code reads and writes. A field written with 1.0 features only
-/// (codings 0 and 1) is written as 1.0, so that 1.x readers still read it (DAFQ.md 11).
+/// (codings 0 and 1) is written as 1.x, so that 1.x readers still read it (DAFQ.md 11); minor 1
+/// adds the ancillary chunk bnds.
 inline constexpr std::uint16_t kCompressedFieldMajor = 2;
-inline constexpr std::uint16_t kCompressedFieldMinor = 0;
+inline constexpr std::uint16_t kCompressedFieldMinor = 1;
 
 /// Which angles a quantized group codes (field `selection` of chunk QANG).
 enum class AngleSelection : std::uint8_t {
@@ -63,6 +65,9 @@ struct CompressedField {
   std::uint32_t connectivity_coding = kConnectivityTetCoder1;  ///< chunk CONN
   std::vector<std::uint8_t> connectivity;                      ///< the coded tets (chunk CONN)
   std::vector<QuantizedAngles> groups;  ///< chunk QANG, once per group: {all} or {interior, boundary}
+  /// Chunk bnds (1.1, 2.1): the bound theta_b for flattening the decoded field, set by the
+  /// encoder below the default 0.1 rad when the source has sharper angles (DAFQ.md 6.3).
+  std::optional<double> theta_bound;
   std::vector<std::string> provenance;  ///< chunk hist, as in .daf
   std::vector<RawChunk> unknown_chunks; ///< ancillary chunks of later minor versions
 };
@@ -78,7 +83,10 @@ struct CompressedField {
 /// The major version `field` needs: 2 when a group uses placement coding, else 1.
 [[nodiscard]] std::uint16_t required_major(const CompressedField& field);
 
-/// Write `field` as version required_major(field).0; deterministic.
+/// The minor version `field` needs: 1 when it carries theta_bound (chunk bnds), else 0.
+[[nodiscard]] std::uint16_t required_minor(const CompressedField& field);
+
+/// Write `field` as version required_major(field).required_minor(field); deterministic.
 /// @throw dihedra::InvalidInput when it breaks an invariant, dihedra::IoError when a write fails.
 void write_compressed_field(std::ostream& out, const CompressedField& field, const std::string& name);
 /// Write to a path ("-" = stdout) through a temporary file renamed when complete.
@@ -88,8 +96,8 @@ void write_compressed_field(const std::string& path, const CompressedField& fiel
 void validate(const CompressedField& field, const std::string& name);
 
 /// Bytes of the chunk payloads, for rate accounting: connectivity (CONN), geometry (every QANG:
-/// codebooks, indices and their 24-byte group headers), and everything else (file header, chunk
-/// headers, pads, hist, END).
+/// codebooks, indices and their 24-byte group headers; the 8 bytes of bnds), and everything else
+/// (file header, chunk headers, pads, hist, END).
 struct CompressedSize {
   std::uint64_t connectivity = 0, geometry = 0, codebooks = 0, container = 0, total = 0;
 };

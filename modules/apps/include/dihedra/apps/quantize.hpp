@@ -121,7 +121,7 @@ struct Quantized {
 /// geometry. The report gives the rates and the errors of the decoded angles. Deterministic.
 /// @throw dihedra::InvalidInput for bits outside 0..16 (closing context: 0..12; placement: 1..16),
 ///        placement without source positions or combined with options it does not use, a field with
-///        prescriptions (ESUM, CANG, BNDS, FIXV, PLAB: not carried by .dafq 1.0), or a mesh that
+///        prescriptions (ESUM, CANG, FIXV, PLAB: not carried by .dafq), or a mesh that
 ///        is not a valid tet mesh (angles::build_topology)
 [[nodiscard]] Quantized quantize(const format::AngleField& field, const QuantizeOptions& options = {});
 
