@@ -8,7 +8,7 @@
 // seconds. The sphere rows end with the log-log slope of total time against tets.
 // --match S (repeatable) keeps the surfaces whose name contains S; --edit-only stops after
 // angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces).
-// Usage: polycube [--timeout S] [--no-relax] [--verbose] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
+// Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
 #include "test_support.hpp"
 
@@ -53,6 +53,7 @@ struct OutOfTime {
 bool g_edit_only = false;  ///< --edit-only
 bool g_relax = true;       ///< --no-relax: flatten keeps theta_b for every tet (Options::relax_bounds)
 bool g_verbose = false;    ///< --verbose: flatten's progress on stderr, every 10th iteration
+double g_smoothing = -1;   ///< --smoothing W: weight of the automatic labels' smoothing (default: PolycubeOptions')
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
 /// stops (OutOfTime, reported in the row) after `flatten_budget` seconds.
@@ -71,7 +72,9 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   dihedra::format::AngleField field = dihedra::angles::angle_field_of(mesh);
   r.t_tetgen = since(t0);
   auto t = Clock::now();
-  const auto prep = dihedra::apps::prepare_polycube(field);
+  dihedra::apps::PolycubeOptions po;
+  if (g_smoothing >= 0) po.smoothing = g_smoothing;
+  const auto prep = dihedra::apps::prepare_polycube(field, {}, po);
   r.t_edit = since(t);
   r.genus = prep.genus;
   r.patches = prep.n_patches;
@@ -173,6 +176,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--edit-only")) g_edit_only = true;
     else if (!std::strcmp(argv[i], "--no-relax")) g_relax = false;
     else if (!std::strcmp(argv[i], "--verbose")) g_verbose = true;
+    else if (!std::strcmp(argv[i], "--smoothing") && i + 1 < argc) g_smoothing = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

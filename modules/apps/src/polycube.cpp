@@ -619,16 +619,19 @@ std::vector<Eigen::Matrix3d> label_frames(int count) {
   return out;
 }
 
-// Automatic labels: in each frame (label_frames) and for each smoothing weight, the nearest axis
-// of every triangle, smoothed (smooth_labels) and cleaned up (cleanup); the first labelling
-// without defects (labelling_defects) is kept, else the one with the fewest.
+// Automatic labels: in each frame (label_frames) and for each smoothing weight (none first), the
+// nearest axis of every triangle, smoothed (smooth_labels) and cleaned up (cleanup); the first
+// labelling without defects (labelling_defects) is kept, else the one with the fewest.
 std::vector<int> automatic_labels(const Surface& s, const Positions& V, const PolycubeOptions& o, PolycubeReport& report) {
   const auto N = face_normals(s, V);
   const int nf = static_cast<int>(s.F.rows());
   std::vector<int> best;
   int best_defects = std::numeric_limits<int>::max();
-  std::vector<double> weights{o.smoothing};
-  for (const double w : {0.5 * o.smoothing, 2 * o.smoothing})
+  // Unsmoothed first: where the nearest axes are already defect-free (a sphere), smoothing only
+  // moves the patch borders off the surface's own turns, and flattening pays for it (a 37k-tet
+  // TetGen icosphere: 59 s unsmoothed, not converged after 185 s smoothed at weight 1).
+  std::vector<double> weights{0};
+  for (const double w : {o.smoothing, 0.5 * o.smoothing, 2 * o.smoothing})
     if (o.smoothing > 0) weights.push_back(w);
   for (const auto& R : label_frames(o.max_label_frames)) {
     for (const double w : weights) {

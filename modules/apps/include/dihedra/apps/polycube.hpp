@@ -28,11 +28,12 @@ struct PolycubeOptions {
   int min_patch_triangles = 6;
   /// Automatic labels: weight of the boundary length against the normal fidelity when the
   /// nearest-axis labels are smoothed before the cleanup (0: no smoothing); set on the genus-0
-  /// surfaces of ../shared/data (bench/polycube --edit-only: invalid patches).
+  /// surfaces of ../shared/data (bench/polycube --edit-only: invalid patches). In each frame the
+  /// unsmoothed labels are tried first, then this weight, half and twice it.
   double smoothing = 1.0;
   int max_smoothing_sweeps = 50;
-  /// Automatic labels: frames (rotations of the axes) tried, each with the smoothing weight,
-  /// half and twice it, until a labelling has no defect (invalid patch, patch with fewer than
+  /// Automatic labels: frames (rotations of the axes) tried, each without smoothing and with the
+  /// smoothing weight, half and twice it, until a labelling has no defect (invalid patch, patch with fewer than
   /// four neighbours, fewer than six patches). 1 = the given axes only.
   int max_label_frames = 20;
   /// Clean up labels that come from the field or a file too (automatic labels always are).
