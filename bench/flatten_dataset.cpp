@@ -29,7 +29,10 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--degrees") && i + 1 < argc) levels.push_back(std::stod(argv[++i]));
     else if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = std::stol(argv[++i]);
     else if (!std::strcmp(argv[i], "--regular")) regular = true;
-    else paths.push_back(argv[i]);
+    else {
+      dihedra::test::bench_positional_or_exit(argv[i], "usage: flatten_dataset [--degrees D ...] [--max-tets N] [--regular] [MESH ...]; see bench/flatten_dataset.cpp");
+      paths.push_back(argv[i]);
+    }
   }
   if (levels.empty()) levels = {1, 5};
   if (regular) levels = {0};

@@ -214,7 +214,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--no-relax")) relax_bounds = false;
     else if (!std::strcmp(argv[i], "--theta-b") && i + 1 < argc) theta_bound = std::stod(argv[++i]);
-    else paths.push_back(argv[i]);
+    else {
+      test::bench_positional_or_exit(argv[i], "usage: optimize_table [--max-tets N] [--no-tetgen] [--theta-b RAD (0.2)] [--verbose] [--no-relax] [MESH ...]\n"
+                                              "Table 1 of the paper (untangling with a fixed boundary); see bench/optimize_table.cpp");
+      paths.push_back(argv[i]);
+    }
   }
   if (paths.empty()) {
     paths = test::shared_tet_meshes();

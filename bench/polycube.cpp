@@ -180,7 +180,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;
-    else sizes.push_back(std::atol(argv[i]));
+    else {
+      dihedra::test::bench_positional_or_exit(argv[i], "usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--no-dataset] [--no-spheres]\n"
+                                                       "                [--match S ...] [--edit-only] [--sphere TETS ...]; see bench/polycube.cpp");
+      sizes.push_back(std::atol(argv[i]));
+    }
   }
   if (sizes.empty()) sizes = {2500, 5000, 10000, 20000, 37000, 80000};
   header();

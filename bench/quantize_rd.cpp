@@ -331,15 +331,13 @@ int main(int argc, char** argv) {
     else if (a == "--timing" && i + 1 < argc) {
       timing(std::stoi(argv[++i]));
       return 0;
-    } else if (a == "--help" || a == "-h") {
-      fmt::print("quantize_rd: the rate-distortion table of angles-quantize; see the comment at the top of bench/quantize_rd.cpp\n"
-                 "usage: quantize_rd [--bits B ...] [--coding NAME ...] [--min-tets N] [--max-tets N] [--only-tet] [--no-cube]\n"
-                 "                   [--no-data] [--cube N] [--flatten-phases N] [--max-iter N] [--rates-only] [--timing N] [MESH ...]\n");
-      return 0;
-    } else if (a.rfind("--", 0) == 0) {
-      fmt::print(stderr, "quantize_rd: unknown option {} (see --help)\n", a);
-      return 2;
-    } else paths.push_back(a);
+    } else {
+      test::bench_positional_or_exit(
+          a, "usage: quantize_rd [--bits B ...] [--coding NAME ...] [--min-tets N] [--max-tets N] [--only-tet] [--no-cube]\n"
+             "                   [--no-data] [--cube N] [--flatten-phases N] [--max-iter N] [--rates-only] [--timing N] [MESH ...]\n"
+             "the rate-distortion table of angles-quantize; see the comment at the top of bench/quantize_rd.cpp");
+      paths.push_back(a);
+    }
   }
   if (bit_list.empty()) bit_list = {2, 3, 4, 6, 8};
   if (codings.empty()) codings = {"paper", "range-none", "range", "range-shape", "range-rdo", "bnd", "bnd-rdo", "bnd+", "place"};

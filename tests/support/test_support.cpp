@@ -46,6 +46,17 @@ std::string temp_dir() {
   return dir.string();
 }
 
+void bench_positional_or_exit(const std::string& argument, const std::string& usage) {
+  if (argument == "--help" || argument == "-h") {
+    std::fputs((usage + "\n").c_str(), stdout);
+    std::exit(0);
+  }
+  if (argument.size() > 1 && argument[0] == '-') {
+    std::fprintf(stderr, "unknown option %s\n%s\n", argument.c_str(), usage.c_str());
+    std::exit(2);
+  }
+}
+
 std::vector<std::string> shared_tet_meshes() {
   std::vector<std::string> paths;
   const auto root = shared_data();

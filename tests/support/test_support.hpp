@@ -34,6 +34,11 @@ TetMesh thin_tet(double height);
 /// A random positively oriented tet with vertices in [-1,1]^3 and volume bounded away from 0.
 TetMesh random_tet(unsigned seed);
 
+/// For a benchmark's argument loop, an argument none of its options took: "--help" or "-h"
+/// prints `usage` and exits 0, another one starting with "-" names itself and exits 2; a
+/// positional argument returns.
+void bench_positional_or_exit(const std::string& argument, const std::string& usage);
+
 /// Run a shell command, return its exit code; stdout/stderr captured to `output` if given.
 int run_command(const std::string& command, std::string* output = nullptr);
 /// Run a shell command with stdout and stderr captured apart. Returns the exit code, or
