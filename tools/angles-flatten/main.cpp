@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   app.add_option("--tol", opt.tolerance, "max constraint violation to reach")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--alpha", opt.alpha, "regularization factor of Eq. (6)")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--max-phases", opt.max_phases, "phases (Theta* resets) at most")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--max-iter", opt.max_iterations, "iterations per phase [lbfgs 2000; gn: 1000 in phase 1, 10 in later phases]")->check(CLI::PositiveNumber);
+  app.add_option("--max-iter", opt.max_iterations, "iterations per phase [lbfgs 2000; gn: 100 in phase 1 (up to 1000 while a step still lowers f by 0.01%), 10 in later phases]")->check(CLI::PositiveNumber);
   app.add_option("--lbfgs-memory", opt.lbfgs_memory, "L-BFGS memory")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_flag("--no-immersion", no_immersion, "without a usable VPOS, do not look for an immersion by reconstruction (lengths space / lbfgs instead)");
   app.add_flag("--no-relax", [&](std::int64_t) { opt.relax_bounds = false; },

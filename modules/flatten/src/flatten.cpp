@@ -254,7 +254,7 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
                               space.name(), space.n_unknowns(), rec.seconds() - t0, gn.factor_flops() / 1e9,
                               gn.direct() ? "CHOLMOD (factor-preconditioned CG between factorizations)" : "Jacobi-preconditioned CG"));
   detail::GaussNewtonSettings s;
-  if (o.max_iterations > 0) s.max_iterations = o.max_iterations;
+  if (o.max_iterations > 0) s.max_iterations = s.extended_iterations = o.max_iterations;
   Eigen::VectorXd z = space.start();
   DihedralAngles target = rec.input;
   for (int phase = 1; phase <= o.max_phases; ++phase) {
@@ -282,7 +282,8 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
     // (anchor_tetgen_1.7k, 1 deg: phase 2 crawled from 7e-7 to 7e-7 in 100 steps, phase 3
     // converged in one).
     detail::GaussNewtonSettings phase_settings = s;
-    if (phase > 1 && o.max_iterations <= 0) phase_settings.max_iterations = std::min(s.max_iterations, kLaterPhaseSteps);
+    if (phase > 1 && o.max_iterations <= 0)
+      phase_settings.max_iterations = phase_settings.extended_iterations = std::min(s.max_iterations, kLaterPhaseSteps);
     const auto result = gn.run_phase(z, target, phase_settings, monitor);
     notes.push_back(fmt::format("phase {}: {} iterations; so far {} factorizations, {} CG iterations, {:.2f} s", phase,
                                 result.iterations, gn.factorizations(), gn.cg_iterations(), rec.seconds()));

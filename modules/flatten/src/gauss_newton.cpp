@@ -259,7 +259,14 @@ PhaseOutcome GaussNewton::run_phase(Eigen::VectorXd& z, const DihedralAngles& ta
   // Already at the target to rounding (rms 1e-10 rad per angle; e.g. the consistent field of a
   // placement-coded .dafq): relative decreases of a zero energy would run every iteration.
   const double negligible = 1e-20 * static_cast<double>(target.size());
-  while (out.iterations < s.max_iterations && E > negligible) {
+  // The extension past max_iterations watches f, the distance to Theta*, not E: a phase stalled
+  // on bounds still lowers E a little while f grows.
+  double f = objective(theta_, target), f_decrease = 0;
+  const auto go_on = [&] {
+    if (out.iterations < s.max_iterations) return true;
+    return out.iterations < s.extended_iterations && f_decrease > s.extend_decrease * f;
+  };
+  while (go_on() && E > negligible) {
     assemble(target);
     rows_.update(H_);
     bool accepted = false;
@@ -295,6 +302,9 @@ PhaseOutcome GaussNewton::run_phase(Eigen::VectorXd& z, const DihedralAngles& ta
     }
     ++out.iterations;
     const double decrease = E - E_new;
+    const double f_new = objective(theta_, target);
+    f_decrease = f - f_new;
+    f = f_new;
     E = E_new;
     if (monitor && monitor(out.iterations, E)) break;
     small_decreases = decrease <= s.relative_decrease * E ? small_decreases + 1 : 0;

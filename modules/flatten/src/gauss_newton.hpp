@@ -20,11 +20,15 @@ namespace dihedra::flatten::detail {
 inline constexpr double kDirectFlopLimit = 3e9;
 
 struct GaussNewtonSettings {
-  /// Phase 1 runs until the decrease stalls: capping it at 100 steps and resetting Theta*
-  /// froze a half-done fit (alien_ipc_49k decoded from 2 bits per angle: 100 steps left f at
-  /// 17,991 and a vertex error of 9.6e-2; running on, the phase ended by itself at step 122,
-  /// f 15,842, vertex error 9.7e-3).
-  int max_iterations = 1000;
+  int max_iterations = 100;
+  /// Past max_iterations a phase goes on, up to extended_iterations, while each step still
+  /// lowers f (the distance to Theta*) by this fraction of f. A fit that is still converging is
+  /// not frozen by the cap (alien_ipc_49k decoded from 2 bits per angle: at step 100 f still
+  /// fell 1% a step; the phase ended by itself at step 122, vertex error 9.7e-3 instead of
+  /// 9.6e-2), while a phase stalled on bounds that only a relaxation can free stops at the cap
+  /// as before (untangling hammer_ipc_10k: E fell 0.05% a step, f grew).
+  double extend_decrease = 1e-4;
+  int extended_iterations = 1000;
   /// A phase ends after two accepted steps that each lower E by less than this fraction of E
   /// (past it, f changes in its sixth digit: on a 44k-tet ball, 1e-6 took 6 steps instead of 4
   /// for a change of f by 2e-6 of itself).

@@ -66,7 +66,7 @@ struct Options {
   /// The Report counts the relaxed tets; their bound rows hold with the lowered value.
   bool relax_bounds = true;
   int max_phases = 12;          ///< the paper needed 2-3 ("A solution is usually attained after two or three phases")
-  /// Iteration cap per phase; 0 = solver default (lbfgs 2000 as Table 2's "2 x 2k"; gauss_newton 1000 in phase 1, 10 in later phases).
+  /// Iteration cap per phase; 0 = solver default (lbfgs 2000 as Table 2's "2 x 2k"; gauss_newton 100 in phase 1, up to 1000 while a step still lowers f by 0.01%, 10 in later phases).
   int max_iterations = 0;
   int lbfgs_memory = 8;         ///< Sec. 3: "a memory of eight iterations"
   /// Positions whose dihedral angles approximate those of the given field (same mesh), or none.
