@@ -216,7 +216,9 @@ int main(int argc, char** argv) {
           if (q % 3 == 0) o.boundary_bits = 3;
           if (entropy) o.context = static_cast<apps::IndexContext>(q % 5);
           std::ostringstream out;
-          format::write_compressed_field(out, apps::quantize(q % 2 ? bigger : plain, o).file, "seed.dafq");
+          format::CompressedField file = apps::quantize(q % 2 ? bigger : plain, o).file;
+          if (q % 4 == 1) file.theta_bound = 0.01;  // chunk bnds (1.1)
+          format::write_compressed_field(out, file, "seed.dafq");
           seed(name_of(fuzz::Target::compressed_field), fmt::format("{}.dafq", q++), out.str());
         }
 
