@@ -25,6 +25,9 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   if (r.n_inverted_decoded > 0)
     cli::warn("placement coding at {} bits leaves {} decoded tets inverted (their angles are not consistent): use more bits", o.bits,
               r.n_inverted_decoded);
+  if (r.theta_bound)
+    cli::note("flattening bound {:.4g} rad ({:.4g} deg) stored for the decoder (chunk bnds): 90% of the sharpest source angle, or the field's BNDS",
+              *r.theta_bound, *r.theta_bound * kDeg);
   if (o.noise_shaping && !r.shaped) cli::warn("--shape needs source positions (vpos); the nearest samples were used");
   for (const auto& g : r.groups)
     cli::note("  {} angles: {} bits, {} of {} coded, {:.2f} bits/vertex, error rms {:.3f} deg max {:.3f} deg", g.name, g.bits,
@@ -43,6 +46,7 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   s.set("placement", V{r.placement});
   s.set("raw_vertices", V{static_cast<long long>(r.n_raw_vertices)});
   s.set("inverted_decoded", V{static_cast<long long>(r.n_inverted_decoded)});
+  if (r.theta_bound) s.set("theta_bound", V{*r.theta_bound});
   s.set("options.rate_weight", V{o.rate_weight});
   s.set("n_vertices", V{static_cast<long long>(r.n_vertices)});
   s.set("n_tets", V{static_cast<long long>(r.n_tets)});

@@ -258,6 +258,7 @@ QuantizeReport report_of(const format::CompressedField& f, const std::vector<Gro
                          const std::vector<double>& decoded, const double* theta) {
   QuantizeReport r;
   const format::CompressedSize size = format::compressed_size(f);
+  r.theta_bound = f.theta_bound;
   r.n_vertices = f.n_vertices;
   r.n_tets = f.n_tets;
   r.connectivity_bits = 8.0 * static_cast<double>(size.connectivity);

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,7 @@ struct QuantizeReport {
                                      ///< tets, and vertices no candidate could place with every tet positive)
   std::uint64_t n_inverted_decoded = 0;  ///< placement: decoded tets that are inverted (around raw vertices
                                          ///< placed among coarse neighbours; their field is not consistent)
+  std::optional<double> theta_bound;  ///< the flattening bound stored for the decoder (chunk bnds), if any
   double encode_seconds = 0;
 };
 
