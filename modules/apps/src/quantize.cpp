@@ -286,9 +286,6 @@ QuantizeReport report_of(const format::CompressedField& f, const std::vector<Gro
   return r;
 }
 
-/// The container of a compressed `field` without its angle groups: counts, the tets (CONN), the
-/// flattening bound and the provenance; the .daf's other ancillary chunks (vpos, ...) describe
-/// the source: not kept.
 /// The bound theta_b to flatten the decoded field with (chunk bnds, DAFQ.md 6.3): the field's
 /// BNDS, else flattening's default, lowered to 90% of the source's sharpest angle (the smallest
 /// of theta and pi - theta) so that the source stays inside it. Otherwise flattening must push
@@ -300,11 +297,14 @@ std::optional<double> flattening_bound(const format::AngleField& field) {
   const double base = field.theta_bound.value_or(flatten::kDefaultThetaBound);
   if (field.angles.size() == 0) return field.theta_bound;
   const double sharpest = std::min(field.angles.minCoeff(), std::numbers::pi - field.angles.maxCoeff());
-  const double bound = std::min(base, 0.9 * std::max(sharpest, 0.0));
+  const double bound = detail::bound_inside(sharpest, base);
   if (!field.theta_bound && bound >= base) return std::nullopt;
   return bound;
 }
 
+/// The container of a compressed `field` without its angle groups: counts, the tets (CONN), the
+/// flattening bound and the provenance; the .daf's other ancillary chunks (vpos, ...) describe
+/// the source: not kept.
 format::CompressedField container_of(const format::AngleField& field) {
   format::CompressedField f;
   f.theta_bound = flattening_bound(field);

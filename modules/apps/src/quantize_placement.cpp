@@ -231,7 +231,7 @@ std::vector<double> angle_floors(const TetIndices& T, const Positions& V) {
     double theta[6];
     (void)angles::tet_dihedral_angles(p, theta);
     const double extreme = std::min(*std::min_element(theta, theta + 6), std::numbers::pi - *std::max_element(theta, theta + 6));
-    floors[static_cast<std::size_t>(t)] = std::min(kAngleFloor, 0.9 * extreme);
+    floors[static_cast<std::size_t>(t)] = bound_inside(extreme, kAngleFloor);
   }
   return floors;
 }

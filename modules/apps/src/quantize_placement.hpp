@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -18,6 +19,12 @@
 #include <vector>
 
 namespace dihedra::apps::detail {
+
+/// The bound that keeps a source whose sharpest angle (the smallest of theta and pi - theta) is
+/// `sharpest` inside it: `base`, lowered to 90% of `sharpest`. Placement's per-tet angle floors
+/// and the flattening bound of chunk bnds (DAFQ.md 6.3) follow this one rule.
+inline double bound_inside(double sharpest, double base) { return std::min(base, 0.9 * std::max(sharpest, 0.0)); }
+
 
 /// The apex x of a tet over the face (a, b, c) (ordered as kFaceVertices orders the face
 /// opposite the apex, so the apex is on the side of -(b - a) x (c - a)) whose dihedral angles

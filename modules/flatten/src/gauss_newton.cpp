@@ -126,7 +126,8 @@ double GaussNewton::energy(const Eigen::VectorXd& z, const DihedralAngles& targe
   if (!space_.evaluate(z, theta_, with_jacobians ? &jac_ : nullptr)) return kInf;
   if (!(theta_.minCoeff() > 0 && theta_.maxCoeff() < std::numbers::pi)) return kInf;
   problem_.constraints().evaluate(theta_, c_, d_);
-  double E = problem_.alpha() * objective(theta_, target);
+  objective_ = objective(theta_, target);
+  double E = problem_.alpha() * objective_;
   for (const auto& rows : tet_rows_)
     for (const Row& r : rows) E += residual(r) * residual(r);
   for (const Row& r : wide_rows_) E += residual(r) * residual(r);
@@ -261,7 +262,7 @@ PhaseOutcome GaussNewton::run_phase(Eigen::VectorXd& z, const DihedralAngles& ta
   const double negligible = 1e-20 * static_cast<double>(target.size());
   // The extension past max_iterations watches f, the distance to Theta*, not E: a phase stalled
   // on bounds still lowers E a little while f grows.
-  double f = objective(theta_, target), f_decrease = 0;
+  double f = objective_, f_decrease = 0;
   const auto go_on = [&] {
     if (out.iterations < s.max_iterations) return true;
     return out.iterations < s.extended_iterations && f_decrease > s.extend_decrease * f;
@@ -302,9 +303,8 @@ PhaseOutcome GaussNewton::run_phase(Eigen::VectorXd& z, const DihedralAngles& ta
     }
     ++out.iterations;
     const double decrease = E - E_new;
-    const double f_new = objective(theta_, target);
-    f_decrease = f - f_new;
-    f = f_new;
+    f_decrease = f - objective_;
+    f = objective_;
     E = E_new;
     if (monitor && monitor(out.iterations, E)) break;
     small_decreases = decrease <= s.relative_decrease * E ? small_decreases + 1 : 0;

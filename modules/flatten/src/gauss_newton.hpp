@@ -44,8 +44,8 @@ class GaussNewton {
 public:
   GaussNewton(const Problem& problem, const ReducedSpace& space);
 
-  /// E at z for `target` (+inf outside the space's domain); keeps theta, c, d of that point
-  /// (and d theta / dz with `with_jacobians`).
+  /// E at z for `target` (+inf outside the space's domain); keeps theta, c, d and f (the
+  /// distance to `target`) of that point (and d theta / dz with `with_jacobians`).
   double energy(const Eigen::VectorXd& z, const DihedralAngles& target, bool with_jacobians = true);
   /// One phase: LM steps from z (updated). monitor(iteration, E) after every accepted step
   /// (the state of this object is then at the new z); true stops the phase.
@@ -112,6 +112,7 @@ private:
   long cg_iterations_ = 0;
 
   DihedralAngles theta_;
+  double objective_ = 0;  ///< f at the last energy() point
   std::vector<double> jac_;
   Eigen::VectorXd c_, d_;
   angles::SparseRowMatrix Jc_, Jd_;
