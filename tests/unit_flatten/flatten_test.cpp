@@ -12,8 +12,10 @@
 #include <Eigen/Geometry>
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
 
 #include <numbers>
 #include <optional>
@@ -295,6 +297,66 @@ TEST_CASE("flatten: a prescribed boundary edge sum is met in positions space") {
   for (int k = topo.wheel_offsets[edge]; k < topo.wheel_offsets[edge + 1]; ++k)
     out += field.angles(topo.wheel[k].tet, topo.wheel[k].column);
   CHECK(out == doctest::Approx(sum - 0.05).epsilon(1e-6));
+}
+
+namespace {
+
+/// A ball whose boundary is fixed (FIXV) and whose boundary corners are prescribed from it, with
+/// regular target angles: the untangling problem of Sec. 5.4 on an untangled start.
+/// `stretch` scales x of the shape the corners are taken from (1: the fixed boundary's own).
+format::AngleField fixed_boundary_ball(double stretch = 1) {
+  const TetMesh mesh = test::ball_mesh(4);
+  Positions corners_from = mesh.V;
+  corners_from.col(0) *= stretch;
+  auto field = test::field_of(mesh);
+  const TriIndices F = boundary_faces(mesh.T);
+  std::vector<char> seen(static_cast<std::size_t>(mesh.V.rows()), 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3), c = F(f, (k + 2) % 3);
+      const Eigen::Vector3d u = corners_from.row(b) - corners_from.row(a), w = corners_from.row(c) - corners_from.row(a);
+      field.corner_angles.push_back({a, b, c, std::atan2(u.cross(w).norm(), u.dot(w))});
+      if (!seen[static_cast<std::size_t>(a)]) field.fixed_vertices.push_back({a, mesh.V.row(a).transpose()});
+      seen[static_cast<std::size_t>(a)] = 1;
+    }
+  field.angles.setConstant(std::acos(1.0 / 3));
+  return field;
+}
+
+double worst_corner_in_history(const flatten::Report& r) {
+  double worst = 0;
+  for (const auto& p : r.history) worst = std::max(worst, p.family_violation[static_cast<int>(angles::Family::corner)]);
+  return worst;
+}
+
+} // namespace
+
+TEST_CASE("flatten: fixed vertices are pinned in positions space, so the corners they fix hold at every step") {
+  auto pinned = fixed_boundary_ball();
+  auto free = pinned;
+  const auto r = flatten::flatten(pinned);
+  REQUIRE(r.converged);
+  CHECK(r.solver == "gauss-newton/positions");
+  CHECK(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) { return n.find("pinned") != std::string::npos && n.find("(0 pinned") == std::string::npos; }));
+  // Pinned: the boundary corners never move off their values (rounding only).
+  CHECK(worst_corner_in_history(r) < 1e-12);
+  flatten::Options o;
+  o.pin_fixed_vertices = false;
+  const auto rf = flatten::flatten(free, o);
+  REQUIRE(rf.converged);
+  MESSAGE("pinned: " << r.iterations << " iterations, worst corner " << worst_corner_in_history(r) << "; free: " << rf.iterations
+                     << " iterations, worst corner " << worst_corner_in_history(rf));
+  CHECK(worst_corner_in_history(rf) > 1e-6);  // without pins the penalty lets them drift
+  // Both are the angles of a mesh with that boundary; pinning keeps it exactly, so its field is
+  // no farther from the regular target than one that only meets the corners to the tolerance.
+  CHECK(r.distance <= rf.distance * 1.05);
+}
+
+TEST_CASE("flatten: fixed vertices that disagree with the prescribed corners are not pinned") {
+  auto field = fixed_boundary_ball(1.1);  // corners of a stretched ball: no mesh with the fixed boundary has them
+  const auto r = flatten::flatten(field);
+  CHECK(r.converged);
+  CHECK(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) { return n.find("(0 pinned") != std::string::npos; }));
 }
 
 TEST_CASE("flatten: options are checked") {

@@ -172,12 +172,36 @@ std::unique_ptr<detail::ReducedSpace> length_space(const Problem& problem, std::
 /// Positions space on `V` when V is an immersion of the mesh: every tet positive and, since a
 /// positive map may still cover a wheel twice, every row the space drops holding at V.
 /// nullptr with the reason in `why` otherwise.
-std::unique_ptr<detail::PositionSpace> immersion_space(const Problem& problem, const Positions& V, std::string& why) {
+/// Per vertex: a fixed vertex of the field (FIXV) that `V` already has at its fixed position
+/// (to 1e-12 of the extent of V; the fixed-vertex reconstruction puts them there exactly).
+/// Empty when there is none.
+std::vector<char> pinned_vertices(const format::AngleField& field, const Positions& V) {
+  if (field.fixed_vertices.empty()) return {};
+  const double extent = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  std::vector<char> pinned(static_cast<std::size_t>(V.rows()), 0);
+  bool any = false;
+  for (const auto& f : field.fixed_vertices) {
+    if (f.vertex < 0 || f.vertex >= V.rows()) continue;
+    const bool there = (V.row(f.vertex).transpose() - f.position).norm() <= 1e-12 * extent;
+    pinned[static_cast<std::size_t>(f.vertex)] = there;
+    any = any || there;
+  }
+  return any ? pinned : std::vector<char>{};
+}
+
+std::unique_ptr<detail::PositionSpace> immersion_space(const Problem& problem, const Positions& V, const Options& o,
+                                                       std::string& why) {
   why = detail::PositionSpace::unusable(problem, V);
   if (!why.empty()) return nullptr;
-  auto space = std::make_unique<detail::PositionSpace>(problem, V);
-  const double defect = space->start_defect();
-  if (defect <= 1e-6) return space;
+  // Pinned fixed vertices first; when the rows that pinning drops do not hold at V (the field's
+  // corners disagree with its fixed vertices), the space without pins.
+  std::vector<char> pinned = o.pin_fixed_vertices ? pinned_vertices(problem.field(), V) : std::vector<char>{};
+  double defect = 0;
+  for (int attempt = pinned.empty() ? 1 : 0; attempt < 2; ++attempt) {
+    auto space = std::make_unique<detail::PositionSpace>(problem, V, attempt == 0 ? pinned : std::vector<char>{});
+    defect = space->start_defect();
+    if (defect <= 1e-6) return space;
+  }
   why = fmt::format("not an immersion (a structural constraint is off by {:.2e})", defect);
   return nullptr;
 }
@@ -189,7 +213,7 @@ std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const
   if (o.space != Space::lengths) {
     std::string why = "the field has no VPOS";
     if (field.positions)
-      if (auto space = immersion_space(problem, *field.positions, why)) return space;
+      if (auto space = immersion_space(problem, *field.positions, o, why)) return space;
     if (o.space == Space::positions) throw InvalidInput("flatten: --space positions: VPOS: " + why);
     notes.push_back("positions not used: VPOS: " + why);
     if (o.immersion) return nullptr;  // flatten() looks for one by the immersion hook first
@@ -229,7 +253,7 @@ std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, Di
     probe.angles = theta;
     const std::optional<Positions> V = o.immersion(probe);
     if (!V) { why = "the hook returned none"; continue; }
-    if (auto space = immersion_space(problem, *V, why)) {
+    if (auto space = immersion_space(problem, *V, o, why)) {
       notes.push_back(fmt::format("positions from the immersion hook after {} angle-space iterations", rec.total_iterations));
       return space;
     }
@@ -250,8 +274,9 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
     notes.push_back(fmt::format("lengths not used: its factorization would take {:.0f} GFlop", gn.factor_flops() / 1e9));
     return out;
   }
-  notes.push_back(fmt::format("{} space: {} unknowns, set-up {:.2f} s, factorization {:.2g} GFlop, steps by {}",
-                              space.name(), space.n_unknowns(), rec.seconds() - t0, gn.factor_flops() / 1e9,
+  const auto n_pinned = std::count(space.pinned().begin(), space.pinned().end(), 1);
+  notes.push_back(fmt::format("{} space: {} unknowns ({} pinned: fixed vertices), set-up {:.2f} s, factorization {:.2g} GFlop, steps by {}",
+                              space.name(), space.n_unknowns(), n_pinned, rec.seconds() - t0, gn.factor_flops() / 1e9,
                               gn.direct() ? "CHOLMOD (factor-preconditioned CG between factorizations)" : "Jacobi-preconditioned CG"));
   detail::GaussNewtonSettings s;
   if (o.max_iterations > 0) s.max_iterations = s.extended_iterations = o.max_iterations;
@@ -340,7 +365,7 @@ Report flatten(format::AngleField& field, const Options& o) {
         probe.angles = current;
         const std::optional<Positions> V = o.immersion(probe);
         std::string why;
-        if (V) late = immersion_space(problem, *V, why);
+        if (V) late = immersion_space(problem, *V, o, why);
         return late != nullptr;
       };
       if (retry) outcome = run_lbfgs(problem, theta, o, rec, outcome.phases + 1, report.notes, try_immersion);

@@ -218,6 +218,15 @@ bool GaussNewton::solve_step(double lambda, Eigen::VectorXd& step) {
   shift_.resize(n);
   const double floor = 1e-12 * std::max(fdiag_.mean(), 1e-300);
   for (int j = 0; j < n; ++j) shift_[j] = lambda * (fdiag_[j] + floor);
+  // A pinned unknown has an empty row and column in H (its Jacobian columns are zero): a unit
+  // shift keeps the system definite, and its step is zero.
+  const std::vector<char>& pinned = space_.pinned();
+  for (std::size_t j = 0; j < pinned.size(); ++j)
+    if (pinned[j]) shift_[static_cast<Eigen::Index>(j)] = 1;
+  const auto hold_pinned = [&pinned, &step] {
+    for (std::size_t j = 0; j < pinned.size(); ++j)
+      if (pinned[j]) step[static_cast<Eigen::Index>(j)] = 0;
+  };
   if (direct_) {
     // The last factorization preconditions CG on the new matrix: the matrix changes little
     // from one step to the next (mostly bound rows switching on and off), so a handful of CG
@@ -227,7 +236,10 @@ bool GaussNewton::solve_step(double lambda, Eigen::VectorXd& step) {
                               [this](const Eigen::VectorXd& v, Eigen::VectorXd& w) { w = chol_.solve(v); });
       last_cg_iterations_ = r.iterations;
       cg_iterations_ += r.iterations;
-      if (r.relative_residual <= 1e-6 && step.allFinite()) return true;
+      if (r.relative_residual <= 1e-6 && step.allFinite()) {
+        hold_pinned();
+        return true;
+      }
       skip_reuse_ = 3;  // the matrix is moving: do not pay for failed attempts for a while
     } else if (skip_reuse_ > 0) {
       --skip_reuse_;
@@ -238,6 +250,7 @@ bool GaussNewton::solve_step(double lambda, Eigen::VectorXd& step) {
     ++factorizations_;
     if (!have_factor_) return false;
     step = -chol_.solve(g_);
+    hold_pinned();
     return true;
   }
   // Inexact Gauss-Newton (truncated CG): a relative residual of 1e-2 keeps ~90% of the model
@@ -245,6 +258,7 @@ bool GaussNewton::solve_step(double lambda, Eigen::VectorXd& step) {
   const PcgResult r = pcg(rows_, shift_, -g_, step, 1e-2, 2000);
   last_cg_iterations_ = r.iterations;
   cg_iterations_ += r.iterations;
+  hold_pinned();
   return step.allFinite() && r.iterations > 0;
 }
 

@@ -85,6 +85,8 @@ Problem::Problem(const format::AngleField& field, double theta_bound, double alp
   set_->jacobian(field.angles, Jc, Jd);
   eq_rows_ = classify(Jc, topology_, [this](int r) { return set_->equality_family(r); });
   ineq_rows_ = classify(Jd, topology_, [this](int r) { return set_->inequality_family(r); });
+  const auto [first_corner, n_corners] = set_->rows_of(angles::Family::corner);
+  for (int k = 0; k < n_corners; ++k) eq_rows_[static_cast<std::size_t>(first_corner + k)].other = k;
 }
 
 int Problem::relax_bounds(const DihedralAngles& theta, double threshold, double stalled_violation) {

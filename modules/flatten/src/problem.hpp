@@ -40,7 +40,8 @@ double objective(const DihedralAngles& theta, const DihedralAngles& target);
 struct RowInfo {
   angles::Family family = angles::Family::cell_det;
   int tet = -1;    ///< the only tet of the row's pattern, -1 if it spans several
-  int other = -1;  ///< facet rows: the second tet; edge rows: the edge id; bound rows: the column
+  int other = -1;  ///< facet rows: the second tet; edge rows: the edge id; corner rows: the index in
+                   ///< Prescriptions::corners; bound rows: the column
 };
 
 class Problem {

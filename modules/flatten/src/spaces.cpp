@@ -5,9 +5,11 @@
 #include "tet_geometry.hpp"
 
 #include <dihedra/core/errors.hpp>
+#include <dihedra/core/local_edges.hpp>
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -15,8 +17,65 @@ namespace dihedra::flatten::detail {
 
 // ---- positions -------------------------------------------------------------------------
 
-PositionSpace::PositionSpace(const Problem& problem, const Positions& start) : problem_(problem) {
+namespace {
+
+/// Per prescribed corner: are the three vertices of its face pinned?
+std::vector<char> pinned_corners(const Problem& problem, const std::vector<char>& pinned) {
+  const auto& T = problem.field().tets;
+  const auto& corners = problem.prescriptions().corners;
+  std::vector<char> out(corners.size(), 0);
+  for (std::size_t k = 0; k < corners.size(); ++k) {
+    bool all = true;
+    for (const int local : kFaceVertices[static_cast<std::size_t>(corners[k].face)])
+      all = all && pinned[static_cast<std::size_t>(T(corners[k].tet, local))];
+    out[k] = all;
+  }
+  return out;
+}
+
+/// Per edge: a boundary edge whose two boundary faces have pinned vertices only. The sum of its
+/// wheel is the angle between those faces (plus the whole turns the wheel makes, which cannot
+/// change while every tet stays positive), so it depends on them alone.
+std::vector<char> pinned_boundary_edges(const Problem& problem, const std::vector<char>& pinned) {
+  const auto& topo = problem.topology();
+  const auto& T = problem.field().tets;
+  std::vector<char> out(static_cast<std::size_t>(topo.n_edges()), 0);
+  std::vector<int> apexes;
+  for (int e = 0; e < topo.n_edges(); ++e) {
+    if (!topo.edge_on_boundary[static_cast<std::size_t>(e)]) continue;
+    const auto [a, b] = topo.edges[static_cast<std::size_t>(e)];
+    if (!pinned[static_cast<std::size_t>(a)] || !pinned[static_cast<std::size_t>(b)]) continue;
+    // The faces of the wheel through the edge: an apex met once closes a boundary face.
+    apexes.clear();
+    for (int w = topo.wheel_offsets[static_cast<std::size_t>(e)]; w < topo.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++w) {
+      const angles::WheelEntry& entry = topo.wheel[static_cast<std::size_t>(w)];
+      for (const int local : kFacePair[static_cast<std::size_t>(entry.column)]) apexes.push_back(T(entry.tet, local));
+    }
+    std::sort(apexes.begin(), apexes.end());
+    bool all = true;
+    for (std::size_t i = 0; i < apexes.size(); ++i) {
+      const bool once = (i == 0 || apexes[i - 1] != apexes[i]) && (i + 1 == apexes.size() || apexes[i + 1] != apexes[i]);
+      if (once) all = all && pinned[static_cast<std::size_t>(apexes[i])];
+    }
+    out[static_cast<std::size_t>(e)] = all;
+  }
+  return out;
+}
+
+} // namespace
+
+PositionSpace::PositionSpace(const Problem& problem, const Positions& start, std::vector<char> pinned_vertices)
+    : problem_(problem), pinned_vertex_(std::move(pinned_vertices)) {
   start_ = Eigen::Map<const Eigen::VectorXd>(start.data(), start.size());
+  if (std::find(pinned_vertex_.begin(), pinned_vertex_.end(), 1) == pinned_vertex_.end()) {
+    pinned_vertex_.clear();
+    return;
+  }
+  pinned_.assign(static_cast<std::size_t>(start_.size()), 0);
+  for (std::size_t v = 0; v < pinned_vertex_.size(); ++v)
+    for (std::size_t d = 0; d < 3; ++d) pinned_[3 * v + d] = pinned_vertex_[v];
+  constant_corner_ = pinned_corners(problem, pinned_vertex_);
+  constant_edge_ = pinned_boundary_edges(problem, pinned_vertex_);
 }
 
 std::string PositionSpace::unusable(const Problem& problem, const Positions& V) {
@@ -69,6 +128,9 @@ bool PositionSpace::evaluate(const Eigen::VectorXd& z, DihedralAngles& theta, st
       Eigen::Map<PositionJacobian> J(jac->data() + 72 * static_cast<std::size_t>(t));
       PositionJacobian local;
       volume = dihedral_jacobian(P, a, &local);
+      if (!pinned_vertex_.empty())
+        for (int v = 0; v < 4; ++v)
+          if (pinned_vertex_[static_cast<std::size_t>(T(t, v))]) local.middleCols<3>(3 * v).setZero();
       J = local;
     } else {
       volume = dihedral_jacobian(P, a, nullptr);
@@ -81,10 +143,12 @@ bool PositionSpace::evaluate(const Eigen::VectorXd& z, DihedralAngles& theta, st
 
 bool PositionSpace::keeps(const RowInfo& row) const {
   switch (row.family) {
-    case angles::Family::bounds:
-    case angles::Family::corner: return true;
+    case angles::Family::bounds: return true;
+    case angles::Family::corner: return constant_corner_.empty() || !constant_corner_[static_cast<std::size_t>(row.other)];
     // Interior wheels of an immersion close (sum 2 pi); boundary edge sums are free.
-    case angles::Family::edge: return row.other >= 0 && problem_.topology().edge_on_boundary[row.other];
+    case angles::Family::edge:
+      return row.other >= 0 && problem_.topology().edge_on_boundary[row.other] &&
+             (constant_edge_.empty() || !constant_edge_[static_cast<std::size_t>(row.other)]);
     default: return false;
   }
 }

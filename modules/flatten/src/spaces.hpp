@@ -5,6 +5,7 @@
 #include "problem.hpp"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -29,14 +30,23 @@ public:
   /// Can this row be violated on the space? (Rows that hold identically are dropped.)
   virtual bool keeps(const RowInfo& row) const = 0;
   virtual const Eigen::VectorXd& start() const = 0;
+  /// Per unknown: held at its start value (Gauss-Newton steps are zero there); empty when none.
+  const std::vector<char>& pinned() const { return pinned_; }
+protected:
+  std::vector<char> pinned_;
 };
 
 /// Vertex positions (3 #V unknowns). For a positively oriented immersion the angles satisfy
 /// every cell and facet constraint and the edge constraint of every interior edge (Sec. 2),
 /// so only bounds, corners and boundary edge sums remain.
+/// Pinned vertices (the field's FIXV, where the start already has them) stay where they are:
+/// a corner of a face with three pinned vertices, and the sum around a boundary edge whose two
+/// boundary faces are pinned, then hold identically and drop out too. With a fixed boundary
+/// (Sec. 5.4) only the bounds are left: no penalty on equalities to drive down phase by phase.
 class PositionSpace final : public ReducedSpace {
 public:
-  PositionSpace(const Problem& problem, const Positions& start);
+  /// `pinned_vertices`: per vertex, or empty for none.
+  PositionSpace(const Problem& problem, const Positions& start, std::vector<char> pinned_vertices = {});
   std::string name() const override { return "positions"; }
   int n_unknowns() const override { return static_cast<int>(start_.size()); }
   int unknowns_per_tet() const override { return 12; }
@@ -49,9 +59,13 @@ public:
   /// Largest violation, at the start, of the rows this space drops (rounding level for an
   /// immersion; 2 pi or more where a wheel wraps twice).
   double start_defect() const;
+  int n_pinned_vertices() const { return static_cast<int>(std::count(pinned_vertex_.begin(), pinned_vertex_.end(), 1)); }
 private:
   const Problem& problem_;
   Eigen::VectorXd start_;
+  std::vector<char> pinned_vertex_;    ///< per vertex (empty: none)
+  std::vector<char> constant_corner_;  ///< per prescribed corner: its face is pinned
+  std::vector<char> constant_edge_;    ///< per edge: a boundary edge whose two boundary faces are pinned
 };
 
 /// Log edge lengths (one unknown per mesh edge). Tets built from shared edge lengths satisfy

@@ -65,6 +65,12 @@ struct Options {
   /// knight_tetgen_1.6k stalled at 0.056 rad for 11 phases); without this the run ends unconverged.
   /// The Report counts the relaxed tets; their bound rows hold with the lowered value.
   bool relax_bounds = true;
+  /// In positions space, keep the field's fixed vertices (FIXV) where the start immersion has
+  /// them: the angles stay those of a mesh with exactly that boundary, and the corners and
+  /// boundary edge sums it determines hold identically (untangling, Sec. 5.4: cup_30k went from
+  /// a crawl of 12 penalty phases on those rows to bounds only). Off: they move like the others,
+  /// and only the reconstruction puts them back.
+  bool pin_fixed_vertices = true;
   int max_phases = 12;          ///< the paper needed 2-3 ("A solution is usually attained after two or three phases")
   /// Iteration cap per phase; 0 = solver default (lbfgs 2000 as Table 2's "2 x 2k"; gauss_newton 100 in phase 1, up to 1000 while a step still lowers f by 0.01%, 10 in later phases).
   int max_iterations = 0;
