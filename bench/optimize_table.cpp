@@ -9,7 +9,7 @@
 // mesh, keep the boundary, flips + smoothing, no vertex insertion); its output is checked
 // against the input's orientation (TetGen reorders the vertices of a tet it finds inverted,
 // which leaves the tangle in place with an inconsistent orientation).
-// Usage: optimize_table [--max-tets N] [--no-tetgen] [--theta-b RAD (0.2)] [--verbose] [--no-relax] [MESH ...]
+// Usage: optimize_table [--max-tets N] [--cube N] [--no-tetgen] [--theta-b RAD (0.2)] [--verbose] [--no-relax] [MESH ...]
 // (--verbose: flatten's notes and worst rows, and each inverted output tet)
 #include "test_support.hpp"
 
@@ -205,22 +205,24 @@ std::string tetgen_row(const TetMesh& mesh, const std::string& dir) {
 
 int main(int argc, char** argv) {
   long max_tets = 1L << 40;
+  int cube_cells = 0;  // --cube N: also a generated N^3 x 6-tet cube (40: 384k tets, the paper's 364k-tet row)
   bool with_tetgen = true;
   double theta_bound = 0.2;  // angles-edit optimize's default
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = std::stol(argv[++i]);
+    else if (!std::strcmp(argv[i], "--cube") && i + 1 < argc) cube_cells = std::stoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-tetgen")) with_tetgen = false;
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--no-relax")) relax_bounds = false;
     else if (!std::strcmp(argv[i], "--theta-b") && i + 1 < argc) theta_bound = std::stod(argv[++i]);
     else {
-      test::bench_positional_or_exit(argv[i], "usage: optimize_table [--max-tets N] [--no-tetgen] [--theta-b RAD (0.2)] [--verbose] [--no-relax] [MESH ...]\n"
+      test::bench_positional_or_exit(argv[i], "usage: optimize_table [--max-tets N] [--cube N] [--no-tetgen] [--theta-b RAD (0.2)] [--verbose] [--no-relax] [MESH ...]\n"
                                               "Table 1 of the paper (untangling with a fixed boundary); see bench/optimize_table.cpp");
       paths.push_back(argv[i]);
     }
   }
-  if (paths.empty()) {
+  if (paths.empty() && cube_cells == 0) {
     paths = test::shared_tet_meshes();
     if (const auto data = test::shared_data()) {
       paths.push_back(*data + "/tangled/armadillo598_lim_24k_init.vtk");
@@ -232,8 +234,16 @@ int main(int argc, char** argv) {
              "before: inv min max", "ours: inv min max", "free: min max", "bnd move", "seconds", "conv", "inv min max", "bnd move",
              "seconds");
   int failures = 0;
+  if (cube_cells > 0) paths.insert(paths.begin(), fmt::format("cube_mesh({})", cube_cells));
   for (const auto& path : paths) {
-    TetMesh mesh = format::read_tet_mesh(path);
+    TetMesh mesh;
+    try {
+      mesh = path.starts_with("cube_mesh(") ? test::cube_mesh(cube_cells) : format::read_tet_mesh(path);
+    } catch (const Error& e) {
+      fmt::print("{:<32} error: {}\n", path, e.what());
+      ++failures;
+      continue;
+    }
     if (mesh.T.rows() > max_tets) continue;
     const bool given = path.find("/tangled/") != std::string::npos;
     if (given) {

@@ -8,6 +8,7 @@
 #include "lbfgs.hpp"
 #include "problem.hpp"
 #include "spaces.hpp"
+#include "untangle.hpp"
 
 #include <dihedra/core/errors.hpp>
 #include <numbers>
@@ -45,6 +46,13 @@ using detail::Problem;
 constexpr int kLaterPhaseSteps = 10;
 /// A later phase ends when a step leaves more than this fraction of the largest violation.
 constexpr double kLaterPhaseProgress = 0.5;
+/// Gauss-Newton's later phases weigh the objective (the distance to the previous phase's
+/// solution) this much less than the phase before, down to kMinLaterAlpha x alpha. A reset of
+/// Theta* leaves a residual that shrinks by about alpha w / (alpha w + |grad|^2) per phase, slow
+/// where a row barely moves with the unknowns (untangling hammer_ipc_10k: 3.3x per phase, phases
+/// 6 to 12 spent on 1e-4 -> 1e-7).
+constexpr double kLaterPhaseAlpha = 0.1;
+constexpr double kMinLaterAlpha = 1e-3;
 
 /// Progress bookkeeping shared by both solvers.
 struct Recorder {
@@ -206,6 +214,29 @@ std::unique_ptr<detail::PositionSpace> immersion_space(const Problem& problem, c
   return nullptr;
 }
 
+/// immersion_space on `V`, or, when V has inverted tets and the field pins vertices there (a
+/// fixed boundary), on V untangled with those vertices kept (untangle.hpp). Untangling
+/// bunny_libigl_34k: the hook's gluing of regular angles has 937 tets inverted, and 10 attempts
+/// with up to 5110 L-BFGS iterations in angle space between them did not remove them.
+/// `untangle_budget`: untangling iterations left for this flatten() call (spent here).
+std::unique_ptr<detail::PositionSpace> immersion_or_untangled(const Problem& problem, const Positions& V, const Options& o,
+                                                              std::string& why, std::vector<std::string>& notes,
+                                                              int& untangle_budget) {
+  if (auto space = immersion_space(problem, V, o, why)) return space;
+  const std::vector<char> pinned = o.pin_fixed_vertices ? pinned_vertices(problem.field(), V) : std::vector<char>{};
+  if (pinned.empty() || untangle_budget <= 0) return nullptr;
+  Positions U = V;
+  detail::UntangleSettings settings;
+  settings.max_iterations = untangle_budget;
+  const detail::UntangleOutcome u = detail::untangle_positions(problem.field().tets, U, pinned, settings);
+  untangle_budget -= u.iterations;
+  if (u.inverted_before == 0) return nullptr;
+  notes.push_back(fmt::format("untangling the hook's positions with the fixed vertices kept: {} -> {} tets inverted ({} rounds, {} iterations)",
+                              u.inverted_before, u.inverted_after, u.rounds, u.iterations));
+  if (!u.untangled) return nullptr;
+  return immersion_space(problem, U, o, why);
+}
+
 /// The reduced space to use, or nullptr (with the reason in `notes`) when none applies.
 std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const Options& o,
                                                    std::vector<std::string>& notes) {
@@ -227,7 +258,7 @@ std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const
 /// tets inverted), and a few L-BFGS iterations remove what is left. The warm-up minimizes E
 /// with Theta* the input, so it is part of phase 1, recorded as phase 0.
 std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, DihedralAngles& theta, const Options& o,
-                                                      Recorder& rec, std::vector<std::string>& notes) {
+                                                      Recorder& rec, std::vector<std::string>& notes, int& untangle_budget) {
   detail::AngleEnergy energy(problem);
   AngleFunction fn(energy, problem.n_tets());
   detail::LbfgsSettings s;
@@ -253,7 +284,7 @@ std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, Di
     probe.angles = theta;
     const std::optional<Positions> V = o.immersion(probe);
     if (!V) { why = "the hook returned none"; continue; }
-    if (auto space = immersion_space(problem, *V, o, why)) {
+    if (auto space = immersion_or_untangled(problem, *V, o, why, notes, untangle_budget)) {
       notes.push_back(fmt::format("positions from the immersion hook after {} angle-space iterations", rec.total_iterations));
       return space;
     }
@@ -284,6 +315,7 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
   DihedralAngles target = rec.input;
   for (int phase = 1; phase <= o.max_phases; ++phase) {
     out.phases = phase;
+    gn.set_alpha(problem.alpha() * std::max(kMinLaterAlpha, std::pow(kLaterPhaseAlpha, phase - 1)));
     rec.record(phase, 0, gn.energy(z, target), gn.theta(), gn.violations());
     double last_violation = detail::max_violation(gn.violations());
     const double start_violation = last_violation;
@@ -347,7 +379,10 @@ Report flatten(format::AngleField& field, const Options& o) {
     outcome = run_lbfgs(problem, theta, o, rec, 1, report.notes);
   } else {
     std::unique_ptr<detail::ReducedSpace> space = choose_space(problem, o, report.notes);
-    if (!space && o.immersion && o.space != Space::lengths) space = find_immersion(problem, theta, o, rec, report.notes);
+    // Untangling iterations (untangle.hpp) for the whole call, over every hook answer.
+    int untangle_budget = detail::UntangleSettings{}.max_iterations;
+    if (!space && o.immersion && o.space != Space::lengths)
+      space = find_immersion(problem, theta, o, rec, report.notes, untangle_budget);
     if (space) outcome = run_gauss_newton(problem, *space, theta, o, rec, report.notes);
     if (outcome.phases > 0) report.solver = "gauss-newton/" + space->name();
     if (!outcome.converged) {
@@ -365,7 +400,7 @@ Report flatten(format::AngleField& field, const Options& o) {
         probe.angles = current;
         const std::optional<Positions> V = o.immersion(probe);
         std::string why;
-        if (V) late = immersion_space(problem, *V, o, why);
+        if (V) late = immersion_or_untangled(problem, *V, o, why, report.notes, untangle_budget);
         return late != nullptr;
       };
       if (retry) outcome = run_lbfgs(problem, theta, o, rec, outcome.phases + 1, report.notes, try_immersion);

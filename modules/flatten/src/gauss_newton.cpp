@@ -25,7 +25,7 @@ int slot_of(const UpperMatrix& H, int i, int j) {
 } // namespace
 
 GaussNewton::GaussNewton(const Problem& problem, const ReducedSpace& space)
-    : problem_(problem), space_(space), k_(space.unknowns_per_tet()) {
+    : problem_(problem), space_(space), k_(space.unknowns_per_tet()), alpha_(problem.alpha()) {
   const int n_tets = problem.n_tets();
   tet_unknowns_.resize(static_cast<std::size_t>(k_) * n_tets);
   for (int t = 0; t < n_tets; ++t) space.tet_unknowns(t, tet_unknowns_.data() + static_cast<std::size_t>(k_) * t);
@@ -127,7 +127,7 @@ double GaussNewton::energy(const Eigen::VectorXd& z, const DihedralAngles& targe
   if (!(theta_.minCoeff() > 0 && theta_.maxCoeff() < std::numbers::pi)) return kInf;
   problem_.constraints().evaluate(theta_, c_, d_);
   objective_ = objective(theta_, target);
-  double E = problem_.alpha() * objective_;
+  double E = alpha_ * objective_;
   for (const auto& rows : tet_rows_)
     for (const Row& r : rows) E += residual(r) * residual(r);
   for (const Row& r : wide_rows_) E += residual(r) * residual(r);
@@ -139,7 +139,7 @@ void GaussNewton::assemble(const DihedralAngles& target) {
   const int n_tets = problem_.n_tets();
   const int pairs = k_ * (k_ + 1) / 2;
   const auto& W = objective_weight();
-  const double alpha = problem_.alpha();
+  const double alpha = alpha_;
   // Per-tet blocks in parallel into buffers, then a serial scatter (tets share unknowns).
   tet_blocks_.resize(static_cast<std::size_t>(pairs) * n_tets);
   tet_grads_.resize(static_cast<std::size_t>(k_) * n_tets);

@@ -52,6 +52,9 @@ public:
   PhaseOutcome run_phase(Eigen::VectorXd& z, const DihedralAngles& target, const GaussNewtonSettings& settings,
                          const std::function<bool(int, double)>& monitor);
 
+  /// The weight of the objective in E (Eq. 6); the problem's alpha unless set.
+  void set_alpha(double alpha) { alpha_ = alpha; }
+  double alpha() const { return alpha_; }
   const DihedralAngles& theta() const { return theta_; }
   /// Every family (dropped rows included) at the last energy() point.
   angles::Violations violations() const { return violations_of(problem_, c_, d_); }
@@ -113,6 +116,7 @@ private:
 
   DihedralAngles theta_;
   double objective_ = 0;  ///< f at the last energy() point
+  double alpha_ = 0;
   std::vector<double> jac_;
   Eigen::VectorXd c_, d_;
   angles::SparseRowMatrix Jc_, Jd_;

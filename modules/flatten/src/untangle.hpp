@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A start for positions space when the immersion hook's positions still have inverted tets and
+// the field fixes the boundary (untangling, Sec. 5.4): the foldover-free map energy of Garanzha
+// et al., "Foldover-free maps in 50 lines of code" (SIGGRAPH 2021), over the free vertices, with
+// their shrinking regularization of det J. Every tet maps from one regular reference tet, the
+// shape flattening's untangling target aims at.
+#pragma once
+#include <dihedra/core/tet_mesh.hpp>
+
+#include <vector>
+
+namespace dihedra::flatten::detail {
+
+struct UntangleSettings {
+  int max_rounds = 300;  ///< regularization updates at most
+  /// L-BFGS iterations per round at most. Short rounds update eps more often: on the hook's
+  /// positions of tangled bunny_libigl_34k (937 tets inverted), 300 left 62 inverted after
+  /// 6000 iterations, 50 untangled in 4450 (16.6 s), 15 in 1455 (7.3 s); turbine_tetgen_60k
+  /// (221 inverted): 26.7 s at 300, 4.8 s at 15, 36 rounds either way.
+  int iterations_per_round = 20;
+  int max_iterations = 6000;  ///< over all rounds
+};
+
+struct UntangleOutcome {
+  bool untangled = false;  ///< every tet positive at the end
+  int inverted_before = 0, inverted_after = 0;
+  int rounds = 0, iterations = 0;
+};
+
+/// Move the vertices that are not `pinned` (per vertex) until every tet of `T` has positive
+/// volume, or the settings' limits are reached. `V` is updated in place (pinned rows untouched,
+/// bit for bit). Deterministic.
+UntangleOutcome untangle_positions(const TetIndices& T, Positions& V, const std::vector<char>& pinned,
+                                   const UntangleSettings& settings = {});
+
+} // namespace dihedra::flatten::detail
