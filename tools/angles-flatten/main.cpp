@@ -75,6 +75,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-relax", [&](std::int64_t) { opt.relax_bounds = false; },
                "never lower theta_b for the tets whose prescriptions leave no room for it (by default a phase that stalls on "
                "bound rows halves those tets' bound, down to theta_b/64, then 0)");
+  app.add_flag("--no-pin", [&](std::int64_t) { opt.pin_fixed_vertices = false; },
+               "in positions space, let the fixed vertices (FIXV) move like the others (by default they stay where the start "
+               "has them, and the corners and boundary edge sums they fix drop out)");
   app.add_flag("--best-effort", best_effort, "write the best solution (with a warning) even if the tolerance is not met");
   app.add_option("--log", log_path, "write the convergence history (Figure 1) as CSV");
   app.add_option("--stats", stats_path, "write a JSON summary");
