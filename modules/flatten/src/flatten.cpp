@@ -177,9 +177,6 @@ std::unique_ptr<detail::ReducedSpace> length_space(const Problem& problem, std::
   return space;
 }
 
-/// Positions space on `V` when V is an immersion of the mesh: every tet positive and, since a
-/// positive map may still cover a wheel twice, every row the space drops holding at V.
-/// nullptr with the reason in `why` otherwise.
 /// Per vertex: a fixed vertex of the field (FIXV) that `V` already has at its fixed position
 /// (to 1e-12 of the extent of V; the fixed-vertex reconstruction puts them there exactly).
 /// Empty when there is none.
@@ -197,6 +194,9 @@ std::vector<char> pinned_vertices(const format::AngleField& field, const Positio
   return any ? pinned : std::vector<char>{};
 }
 
+/// Positions space on `V` when V is an immersion of the mesh: every tet positive and, since a
+/// positive map may still cover a wheel twice, every row the space drops holding at V.
+/// nullptr with the reason in `why` otherwise.
 std::unique_ptr<detail::PositionSpace> immersion_space(const Problem& problem, const Positions& V, const Options& o,
                                                        std::string& why) {
   why = detail::PositionSpace::unusable(problem, V);

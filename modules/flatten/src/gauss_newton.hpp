@@ -54,7 +54,6 @@ public:
 
   /// The weight of the objective in E (Eq. 6); the problem's alpha unless set.
   void set_alpha(double alpha) { alpha_ = alpha; }
-  double alpha() const { return alpha_; }
   const DihedralAngles& theta() const { return theta_; }
   /// Every family (dropped rows included) at the last energy() point.
   angles::Violations violations() const { return violations_of(problem_, c_, d_); }

@@ -5,7 +5,6 @@
 #include "problem.hpp"
 
 #include <Eigen/Core>
-#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -59,7 +58,6 @@ public:
   /// Largest violation, at the start, of the rows this space drops (rounding level for an
   /// immersion; 2 pi or more where a wheel wraps twice).
   double start_defect() const;
-  int n_pinned_vertices() const { return static_cast<int>(std::count(pinned_vertex_.begin(), pinned_vertex_.end(), 1)); }
 private:
   const Problem& problem_;
   Eigen::VectorXd start_;

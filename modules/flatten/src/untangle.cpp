@@ -135,7 +135,8 @@ UntangleOutcome untangle_positions(const TetIndices& T, Positions& V, const std:
   LbfgsSettings ls;
   ls.max_iterations = s.iterations_per_round;
   ls.gradient_tolerance = 1e-6;
-  for (out.rounds = 1; out.rounds <= s.max_rounds && out.iterations < s.max_iterations; ++out.rounds) {
+  while (out.rounds < s.max_rounds && out.iterations < s.max_iterations) {
+    ++out.rounds;
     const LbfgsOutcome r = minimize_lbfgs(energy, x, ls, {});
     out.iterations += r.iterations;
     const double E_after = energy.value(x);
@@ -145,7 +146,6 @@ UntangleOutcome untangle_positions(const TetIndices& T, Positions& V, const std:
     energy.update_eps(E, E_after);
     E = energy.value(x);  // the next round starts with the new eps
   }
-  out.rounds = std::min(out.rounds, s.max_rounds);
   out.untangled = out.inverted_after == 0;
   if (out.untangled) V = energy.positions();
   return out;
