@@ -9,7 +9,6 @@ namespace dihedra::format::detail {
 
 namespace {
 
-constexpr char kComment = '#';
 
 struct MeditReader {
   Scanner in;
@@ -25,14 +24,14 @@ struct MeditReader {
   std::string_view value_after(std::string_view keyword) {
     if (f.size() > 2) in.fail("unexpected text after {}", keyword);
     if (f.size() == 2) return f[1];
-    if (!in.next_fields(f, kComment)) in.fail("unexpected end of file after {}", keyword);
+    if (!in.next_fields(f, kHashComment)) in.fail("unexpected end of file after {}", keyword);
     if (f.size() != 1) in.fail("expected a single number after {}, got {} fields", keyword, f.size());
     return f[0];
   }
 
   /// Read the record line of item `i` of a section with `numbers` numbers per record.
   void record(size_t numbers, const char* what, size_t i, size_t n) {
-    if (!in.next_fields(f, kComment))
+    if (!in.next_fields(f, kHashComment))
       in.fail("unexpected end of file: got {} of {} {} records", i, n, what);
     if (f.size() != numbers) in.fail("expected {} numbers for a {}, got {}", numbers, what, f.size());
   }
@@ -81,12 +80,12 @@ struct MeditReader {
 
   void skip_records(size_t n, std::string_view keyword) {
     for (size_t i = 0; i < n; ++i)
-      if (!in.next_fields(f, kComment)) in.fail("unexpected end of file in {}: got {} of {} records", keyword, i, n);
+      if (!in.next_fields(f, kHashComment)) in.fail("unexpected end of file in {}: got {} of {} records", keyword, i, n);
   }
 
   TetMesh run() {
     bool have_tets = false;
-    while (in.next_fields(f, kComment)) {
+    while (in.next_fields(f, kHashComment)) {
       const std::string_view keyword = f[0];
       if (!std::isalpha(static_cast<unsigned char>(keyword[0]))) in.fail("expected a keyword, got '{}'", shown(keyword));
       if (iequals(keyword, "End")) break;

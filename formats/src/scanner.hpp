@@ -23,6 +23,9 @@
 
 namespace dihedra::format::detail {
 
+/// The comment character of the Medit and TetGen text formats.
+inline constexpr char kHashComment = '#';
+
 /// Everything a stream holds (readers parse a buffer, never the stream). @throw IoError
 inline std::string slurp(std::istream& in, const std::string& name) {
   std::string data;

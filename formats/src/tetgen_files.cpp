@@ -15,7 +15,6 @@ namespace dihedra::format::detail {
 
 namespace {
 
-constexpr char kComment = '#';
 
 /// PATH without its .node/.ele extension.
 std::string base_of(const std::string& path) { return path.substr(0, path.size() - extension_of(path).size()); }
@@ -28,7 +27,7 @@ struct NodeFile {
 NodeFile read_node(std::string_view data, const std::string& name) {
   Scanner in(data, name);
   Fields f;
-  if (!in.next_fields(f, kComment)) in.fail("empty file: expected '<#points> <dimension> <#attributes> <#markers>'");
+  if (!in.next_fields(f, kHashComment)) in.fail("empty file: expected '<#points> <dimension> <#attributes> <#markers>'");
   if (f.size() < 1 || f.size() > 4) in.fail("expected 1 to 4 numbers in the .node header, got {}", f.size());
   const size_t n = in.count(f[0], 4, "point");
   const long long dim = f.size() > 1 ? in.integer(f[1], "dimension") : 3;
@@ -42,7 +41,7 @@ NodeFile read_node(std::string_view data, const std::string& name) {
   out.V.resize(static_cast<Eigen::Index>(n), 3);
   const size_t most = 4 + static_cast<size_t>(attributes + markers);
   for (size_t i = 0; i < n; ++i) {
-    if (!in.next_fields(f, kComment)) in.fail("unexpected end of file: got {} of {} points", i, n);
+    if (!in.next_fields(f, kHashComment)) in.fail("unexpected end of file: got {} of {} points", i, n);
     if (f.size() < 4 || f.size() > most) in.fail("expected {} numbers for a point, got {}", most, f.size());
     const long long number = in.integer(f[0], "point number");
     if (i == 0) {
@@ -59,7 +58,7 @@ NodeFile read_node(std::string_view data, const std::string& name) {
 TetIndices read_ele(std::string_view data, const std::string& name, const NodeFile& nodes) {
   Scanner in(data, name);
   Fields f;
-  if (!in.next_fields(f, kComment)) in.fail("empty file: expected '<#tetrahedra> <nodes per tet> <#attributes>'");
+  if (!in.next_fields(f, kHashComment)) in.fail("empty file: expected '<#tetrahedra> <nodes per tet> <#attributes>'");
   if (f.size() < 1 || f.size() > 3) in.fail("expected 1 to 3 numbers in the .ele header, got {}", f.size());
   const size_t n = in.count(f[0], 5, "tetrahedron");
   const long long corners = f.size() > 1 ? in.integer(f[1], "nodes per tetrahedron") : 4;
@@ -71,7 +70,7 @@ TetIndices read_ele(std::string_view data, const std::string& name, const NodeFi
   const size_t expected = 1 + static_cast<size_t>(corners + attributes);
   const size_t nv = static_cast<size_t>(nodes.V.rows());
   for (size_t i = 0; i < n; ++i) {
-    if (!in.next_fields(f, kComment)) in.fail("unexpected end of file: got {} of {} tetrahedra", i, n);
+    if (!in.next_fields(f, kHashComment)) in.fail("unexpected end of file: got {} of {} tetrahedra", i, n);
     if (f.size() != expected) in.fail("expected {} numbers for a tetrahedron, got {}", expected, f.size());
     const long long number = in.integer(f[0], "tetrahedron number");
     // Only the 4 corners of a 10-node tet matter: they come first (TetGen manual, -o2).
@@ -85,7 +84,7 @@ TetIndices read_ele(std::string_view data, const std::string& name, const NodeFi
 void read_face(std::string_view data, const std::string& name, const NodeFile& nodes, TetMesh& mesh) {
   Scanner in(data, name);
   Fields f;
-  if (!in.next_fields(f, kComment)) in.fail("empty file: expected '<#faces> <#markers>'");
+  if (!in.next_fields(f, kHashComment)) in.fail("empty file: expected '<#faces> <#markers>'");
   if (f.size() < 1 || f.size() > 2) in.fail("expected 1 or 2 numbers in the .face header, got {}", f.size());
   const size_t n = in.count(f[0], 4, "face");
   const long long markers = f.size() > 1 ? in.integer(f[1], "number of boundary markers") : 0;
@@ -95,7 +94,7 @@ void read_face(std::string_view data, const std::string& name, const NodeFile& n
   const size_t expected = 4 + static_cast<size_t>(markers);
   const size_t nv = static_cast<size_t>(nodes.V.rows());
   for (size_t i = 0; i < n; ++i) {
-    if (!in.next_fields(f, kComment)) in.fail("unexpected end of file: got {} of {} faces", i, n);
+    if (!in.next_fields(f, kHashComment)) in.fail("unexpected end of file: got {} of {} faces", i, n);
     if (f.size() != expected) in.fail("expected {} numbers for a face, got {}", expected, f.size());
     const long long number = in.integer(f[0], "face number");
     for (int c = 0; c < 3; ++c)

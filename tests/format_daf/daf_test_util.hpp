@@ -2,6 +2,8 @@
 // Helpers of the .daf tests: sample fields, byte-level encoding written from the spec
 // (independent of src/angle_field.cpp), equality bit for bit, error capture.
 #pragma once
+#include "test_support.hpp"
+
 #include <dihedra/format/angle_field.hpp>
 
 #include <cstdint>

@@ -37,8 +37,7 @@ std::size_t payload_at(const Stream& s, const std::string& tag) {
   FAIL("no chunk " << tag);
   return 0;
 }
-bool has(const std::string& message, const std::string& part) { return message.find(part) != std::string::npos; }
-#define CHECK_HAS(message, part) CHECK_MESSAGE(has(message, part), "message: " << (message))
+#define CHECK_HAS(message, part) CHECK_MESSAGE(test::contains(message, part), "message: " << (message))
 
 Stream one() { return stream_of(one_tet_field()); }   // 4 vertices, 1 tet: TETS ANGL vpos hist
 Stream full() { return stream_of(full_field()); }     // 6 vertices, 3 tets, every chunk

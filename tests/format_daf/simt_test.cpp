@@ -17,8 +17,7 @@ using namespace dihedra::test::daf;
 
 namespace {
 
-bool has(const std::string& message, const std::string& part) { return message.find(part) != std::string::npos; }
-#define CHECK_HAS(message, part) CHECK_MESSAGE(has(message, part), "message: " << (message))
+#define CHECK_HAS(message, part) CHECK_MESSAGE(test::contains(message, part), "message: " << (message))
 
 /// one_tet with a simt chunk of three weights (no reference unless asked).
 AngleField with_similarity(bool reference) {

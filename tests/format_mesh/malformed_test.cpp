@@ -65,9 +65,9 @@ void expect_format_error(const std::string& file, const Case& c, bool surface,
 
 const std::string kMedit = "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 1\n1 0 0 1\n0 1 0 1\n0 0 1 1\n"
                            "Tetrahedra\n1\n1 2 3 4 0\nEnd\n";
-const std::string kGmsh41 = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n3 1 0 4\n1\n2\n3\n4\n"
+const std::string kGmsh41Tet = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n3 1 0 4\n1\n2\n3\n4\n"
                             "0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n$Elements\n1 1 1 1\n3 1 4 1\n1 1 2 3 4\n$EndElements\n";
-const std::string kGmsh22 = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n"
+const std::string kGmsh22Tet = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n"
                             "$EndNodes\n$Elements\n1\n1 4 2 1 1 1 2 3 4\n$EndElements\n";
 const std::string kVtk = "# vtk DataFile Version 3.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 double\n"
                          "0 0 0\n1 0 0\n0 1 0\n0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n";
@@ -82,8 +82,8 @@ const std::string kStl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\
 
 TEST_CASE("format_mesh: the valid bases of the malformed table read") {
   const std::string dir = test::temp_dir();
-  const std::pair<const char*, const std::string*> files[] = {{"m.mesh", &kMedit}, {"a.msh", &kGmsh41},
-                                                              {"b.msh", &kGmsh22}, {"v.vtk", &kVtk}};
+  const std::pair<const char*, const std::string*> files[] = {{"m.mesh", &kMedit}, {"a.msh", &kGmsh41Tet},
+                                                              {"b.msh", &kGmsh22Tet}, {"v.vtk", &kVtk}};
   for (const auto& [name, text] : files) {
     test::write_file(dir + "/" + name, *text);
     const TetMesh m = read_tet_mesh(dir + "/" + name);
@@ -123,28 +123,28 @@ TEST_CASE("format_mesh: malformed medit") {
 TEST_CASE("format_mesh: malformed gmsh ascii") {
   const Case cases41[] = {
       {"empty", "", "line 1: empty file"},
-      {"truncated", half(kGmsh41), "unexpected end of file|cannot fit"},
-      {"bad header", edit(kGmsh41, "$MeshFormat", "$MeshFormal"), "expected $MeshFormat"},
-      {"unknown version", edit(kGmsh41, "4.1 0 8", "5.0 0 8"), "unsupported MSH version '5.0'"},
-      {"version 4.0", edit(kGmsh41, "4.1 0 8", "4 0 8"), "MSH version 4 is not supported"},
-      {"index out of range", edit(kGmsh41, "1 1 2 3 4", "1 1 2 3 9"), "tetrahedron 1: unknown node tag 9"},
-      {"too few numbers", edit(kGmsh41, "1 1 2 3 4", "1 1 2 3"), "expected 5 numbers for a tetrahedron, got 4"},
-      {"non-numeric", edit(kGmsh41, "1 0 0\n", "1 O 0\n"), "expected a number"},
-      {"nan", edit(kGmsh41, "1 0 0\n", "NaN 0 0\n"), "non-finite"},
-      {"absurd count", edit(kGmsh41, "1 4 1 4", "1 1000000000000000 1 4"), "node count 1000000000000000"},
-      {"block beyond header", edit(kGmsh41, "3 1 0 4", "3 1 0 5"), "beyond the 4 announced"},
-      {"duplicate node tag", edit(kGmsh41, "1\n2\n3\n4\n", "1\n2\n3\n3\n"), "node tag 3 is defined twice"},
-      {"missing end", edit(kGmsh41, "$EndNodes", "$EndNode"), "expected $EndNodes"},
-      {"unterminated section", kGmsh41 + "$Comments\nabc\n", "has no $EndComments"},
+      {"truncated", half(kGmsh41Tet), "unexpected end of file|cannot fit"},
+      {"bad header", edit(kGmsh41Tet, "$MeshFormat", "$MeshFormal"), "expected $MeshFormat"},
+      {"unknown version", edit(kGmsh41Tet, "4.1 0 8", "5.0 0 8"), "unsupported MSH version '5.0'"},
+      {"version 4.0", edit(kGmsh41Tet, "4.1 0 8", "4 0 8"), "MSH version 4 is not supported"},
+      {"index out of range", edit(kGmsh41Tet, "1 1 2 3 4", "1 1 2 3 9"), "tetrahedron 1: unknown node tag 9"},
+      {"too few numbers", edit(kGmsh41Tet, "1 1 2 3 4", "1 1 2 3"), "expected 5 numbers for a tetrahedron, got 4"},
+      {"non-numeric", edit(kGmsh41Tet, "1 0 0\n", "1 O 0\n"), "expected a number"},
+      {"nan", edit(kGmsh41Tet, "1 0 0\n", "NaN 0 0\n"), "non-finite"},
+      {"absurd count", edit(kGmsh41Tet, "1 4 1 4", "1 1000000000000000 1 4"), "node count 1000000000000000"},
+      {"block beyond header", edit(kGmsh41Tet, "3 1 0 4", "3 1 0 5"), "beyond the 4 announced"},
+      {"duplicate node tag", edit(kGmsh41Tet, "1\n2\n3\n4\n", "1\n2\n3\n3\n"), "node tag 3 is defined twice"},
+      {"missing end", edit(kGmsh41Tet, "$EndNodes", "$EndNode"), "expected $EndNodes"},
+      {"unterminated section", kGmsh41Tet + "$Comments\nabc\n", "has no $EndComments"},
   };
   for (const Case& c : cases41) expect_format_error("bar.msh", c, false);
   const Case cases22[] = {
-      {"truncated", half(kGmsh22), "unexpected end of file|cannot fit"},
-      {"index out of range", edit(kGmsh22, "1 2 3 4\n$End", "1 2 3 7\n$End"), "unknown node tag 7"},
-      {"too few numbers", edit(kGmsh22, "1 2 3 4\n$End", "1 2 3\n$End"), "expected 9 numbers for a tetrahedron with 2 tags, got 8"},
-      {"non-numeric", edit(kGmsh22, "2 1 0 0", "2 1 0 x"), "expected a number"},
-      {"inf", edit(kGmsh22, "2 1 0 0", "2 inf 0 0"), "non-finite"},
-      {"absurd count", edit(kGmsh22, "$Nodes\n4", "$Nodes\n1000000000000000"), "node count"},
+      {"truncated", half(kGmsh22Tet), "unexpected end of file|cannot fit"},
+      {"index out of range", edit(kGmsh22Tet, "1 2 3 4\n$End", "1 2 3 7\n$End"), "unknown node tag 7"},
+      {"too few numbers", edit(kGmsh22Tet, "1 2 3 4\n$End", "1 2 3\n$End"), "expected 9 numbers for a tetrahedron with 2 tags, got 8"},
+      {"non-numeric", edit(kGmsh22Tet, "2 1 0 0", "2 1 0 x"), "expected a number"},
+      {"inf", edit(kGmsh22Tet, "2 1 0 0", "2 inf 0 0"), "non-finite"},
+      {"absurd count", edit(kGmsh22Tet, "$Nodes\n4", "$Nodes\n1000000000000000"), "node count"},
       {"elements before nodes", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Elements\n0\n$EndElements\n", "$Elements before $Nodes"},
   };
   for (const Case& c : cases22) expect_format_error("bar.msh", c, false);

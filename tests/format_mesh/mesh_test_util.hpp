@@ -4,6 +4,7 @@
 #include "test_support.hpp"
 
 #include <dihedra/core/tet_mesh.hpp>
+#include <dihedra/format/mesh_io.hpp>
 #include <doctest/doctest.h>
 
 #include <cstring>
@@ -46,5 +47,21 @@ template <class Indices>
 bool indices_in_range(const Indices& X, Eigen::Index n) {
   return X.size() == 0 || (X.minCoeff() >= 0 && X.maxCoeff() < n);
 }
+
+/// Every tet format and variant the writers produce.
+struct Target {
+  const char* name;
+  const char* ext;
+  format::WriteOptions options;
+};
+inline const Target kTargets[] = {
+    {"medit", ".mesh", {}},
+    {"gmsh 4.1 ascii", ".msh", {false, false}},
+    {"gmsh 4.1 binary", ".msh", {false, true}},
+    {"gmsh 2.2 ascii", ".msh", {true, false}},
+    {"gmsh 2.2 binary", ".msh", {true, true}},
+    {"vtk", ".vtk", {}},
+    {"tetgen", ".node", {}},
+};
 
 } // namespace dihedra::test

@@ -33,20 +33,6 @@ TetMesh awkward_mesh() {
   return m;
 }
 
-struct Target {
-  const char* name;
-  const char* ext;
-  WriteOptions options;
-};
-const Target kTargets[] = {
-    {"medit", ".mesh", {}},
-    {"gmsh 4.1 ascii", ".msh", {false, false}},
-    {"gmsh 4.1 binary", ".msh", {false, true}},
-    {"gmsh 2.2 ascii", ".msh", {true, false}},
-    {"gmsh 2.2 binary", ".msh", {true, true}},
-    {"vtk", ".vtk", {}},
-    {"tetgen", ".node", {}},
-};
 
 void check_same(const TetMesh& back, const TetMesh& mesh) {
   CHECK(test::same_bits(back.V, mesh.V));
@@ -61,9 +47,9 @@ TEST_CASE("format_mesh: every format round trips coordinates bit for bit") {
   const TetMesh mesh = awkward_mesh();
   REQUIRE(std::signbit(mesh.V(0, 1)));
   const std::string dir = test::temp_dir();
-  for (const Target& target : kTargets) {
+  for (const test::Target& target : test::kTargets) {
     CAPTURE(target.name);
-    const std::string path = dir + "/awkward_" + std::to_string(&target - kTargets) + target.ext;
+    const std::string path = dir + "/awkward_" + std::to_string(&target - test::kTargets) + target.ext;
     write_tet_mesh(path, mesh, target.options);
     check_same(read_tet_mesh(path), mesh);
   }
@@ -72,7 +58,7 @@ TEST_CASE("format_mesh: every format round trips coordinates bit for bit") {
 TEST_CASE("format_mesh: gmsh writer honours version and encoding") {
   const TetMesh mesh = test::cube_mesh(1);
   const std::string dir = test::temp_dir();
-  for (const Target& target : kTargets) {
+  for (const test::Target& target : test::kTargets) {
     if (std::string(target.ext) != ".msh") continue;
     CAPTURE(target.name);
     const std::string path = dir + "/v.msh";

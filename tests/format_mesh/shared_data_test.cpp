@@ -56,9 +56,6 @@ const std::map<std::string, Counts> kReadme = {
     {"triceratops_cgal.off", {2832, 5660}}, {"turbine_cgal.off", {9210, 18460}},
 };
 
-struct Target { const char* ext; WriteOptions options; };
-const Target kTargets[] = {{".mesh", {}}, {".msh", {false, false}}, {".msh", {false, true}}, {".msh", {true, false}},
-                           {".msh", {true, true}}, {".vtk", {}}, {".node", {}}};
 
 std::vector<std::string> tet_files() {
   std::vector<std::string> paths = test::shared_tet_meshes();
@@ -91,7 +88,7 @@ TEST_CASE("format_mesh: shared tet meshes read with the published counts and rou
     CHECK(test::indices_in_range(mesh.F, mesh.V.rows()));
     CHECK(mesh.face_refs.size() == static_cast<size_t>(mesh.F.rows()));
     // Each mesh goes through one of the writable formats in turn, so all are exercised.
-    const Target& target = kTargets[k++ % std::size(kTargets)];
+    const test::Target& target = test::kTargets[k++ % std::size(test::kTargets)];
     const std::string copy = dir + "/copy" + target.ext;
     write_tet_mesh(copy, mesh, target.options);
     const TetMesh back = read_tet_mesh(copy);

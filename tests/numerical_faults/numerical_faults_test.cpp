@@ -37,7 +37,6 @@ Run run(const std::string& command) {
   return r;
 }
 
-bool contains(const std::string& hay, const std::string& needle) { return hay.find(needle) != std::string::npos; }
 
 int count_lines(const std::string& text) {
   int n = 0;
@@ -50,10 +49,10 @@ void check_refused(const Run& r, const std::string& output) {
   INFO(r.err);
   CHECK(r.code > 0);
   CHECK(r.code < 4);
-  CHECK_FALSE(contains(r.err, "terminate called"));
-  CHECK_FALSE(contains(r.err, "Sanitizer"));
-  CHECK_FALSE(contains(r.err, "runtime error"));
-  CHECK((contains(r.err, "error:") || contains(r.err, "warning:")));
+  CHECK_FALSE(dihedra::test::contains(r.err, "terminate called"));
+  CHECK_FALSE(dihedra::test::contains(r.err, "Sanitizer"));
+  CHECK_FALSE(dihedra::test::contains(r.err, "runtime error"));
+  CHECK((dihedra::test::contains(r.err, "error:") || dihedra::test::contains(r.err, "warning:")));
   CHECK_FALSE(fs::exists(output));
 }
 
@@ -75,7 +74,7 @@ void check_finite_json(const std::string& path) {
   INFO(path);
   const std::string json = slurp(path);
   REQUIRE_FALSE(json.empty());
-  CHECK_FALSE(contains(json, "null"));  // cli::Stats writes a non-finite number as null
+  CHECK_FALSE(dihedra::test::contains(json, "null"));  // cli::Stats writes a non-finite number as null
   CHECK_FALSE(std::regex_search(json, std::regex(R"([:\[,]\s*-?(nan|inf))", std::regex::icase)));
 }
 
@@ -232,15 +231,15 @@ TEST_CASE("numerical_faults: a flattening that cannot converge") {
   const Run strict = run(tool("angles-flatten") + " -q " + dir + "/p.daf" + quick + " -o " + dir + "/strict.daf");
   INFO(strict.err);
   CHECK(strict.code == 3);  // cli::not_converged
-  CHECK(contains(strict.err, "nothing written"));
-  CHECK(contains(strict.err, "--best-effort"));
-  CHECK_FALSE(contains(strict.err, "error: "));
+  CHECK(dihedra::test::contains(strict.err, "nothing written"));
+  CHECK(dihedra::test::contains(strict.err, "--best-effort"));
+  CHECK_FALSE(dihedra::test::contains(strict.err, "error: "));
   CHECK(count_lines(strict.err) <= 12);
   CHECK_FALSE(fs::exists(dir + "/strict.daf"));
   const Run best = run(tool("angles-flatten") + " -q " + dir + "/p.daf" + quick + " --best-effort --stats " + dir + "/b.json -o " + dir + "/best.daf");
   INFO(best.err);
   CHECK(best.code == 3);  // still not converged, but written
-  CHECK(contains(best.err, "warning:"));
+  CHECK(dihedra::test::contains(best.err, "warning:"));
   REQUIRE(fs::exists(dir + "/best.daf"));
   check_finite_field(dir + "/best.daf");
   check_finite_json(dir + "/b.json");
@@ -275,6 +274,6 @@ TEST_CASE("numerical_faults: 1M-tet cube, mesh2angles | angles2mesh round trip" 
   CHECK(back.T.rows() == 6 * 56 * 56 * 56);
   CHECK(back.V.allFinite());
   const std::string stats = slurp(dir + "/r.json");
-  CHECK(contains(stats, "\"inverted\": 0"));
+  CHECK(dihedra::test::contains(stats, "\"inverted\": 0"));
   MESSAGE(stats);
 }

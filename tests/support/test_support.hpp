@@ -10,6 +10,9 @@
 
 namespace dihedra::test {
 
+/// `text` contains `part` (checks of error messages and tool output).
+inline bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
 /// ../shared/data when it exists (DIHEDRA_SHARED_DATA), else nullopt. Tests that need it
 /// call this and, when absent, MESSAGE that they are skipped.
 std::optional<std::string> shared_data();

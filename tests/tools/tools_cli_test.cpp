@@ -18,7 +18,6 @@ using dihedra::test::tool;
 
 namespace {
 std::string sphere() { return dihedra::test::source_dir() + "/data/sphere.off"; }
-bool contains(const std::string& hay, const std::string& needle) { return hay.find(needle) != std::string::npos; }
 
 // A valid field of the bundled sphere, made once.
 const std::string& sphere_field() {
@@ -36,15 +35,15 @@ TEST_CASE("tools: mesh2angles writes a field and a JSON summary of a surface") {
   const std::string dir = dihedra::test::temp_dir();
   std::string log;
   REQUIRE(run_command(tool("mesh2angles") + " " + sphere() + " -o " + dir + "/s.daf --stats " + dir + "/s.json --tet-mesh " + dir + "/s.mesh", &log) == 0);
-  CHECK(contains(log, "topological ball"));
-  CHECK(contains(log, "0 inverted"));
+  CHECK(dihedra::test::contains(log, "topological ball"));
+  CHECK(dihedra::test::contains(log, "0 inverted"));
   const auto field = dihedra::format::read_angle_field(dir + "/s.daf");
   CHECK(field.tets.rows() > 100);
   CHECK(field.positions.has_value());
   CHECK(field.provenance.size() == 1);
   const std::string json = slurp(dir + "/s.json");
-  CHECK(contains(json, "\"ball\": true"));
-  CHECK(contains(json, "\"cell_det\""));
+  CHECK(dihedra::test::contains(json, "\"ball\": true"));
+  CHECK(dihedra::test::contains(json, "\"cell_det\""));
   CHECK(fs::exists(dir + "/s.mesh"));
   // The written tet mesh is valid input too, and gives the same angles.
   REQUIRE(run_command(tool("mesh2angles") + " -q " + dir + "/s.mesh -o " + dir + "/t.daf") == 0);
@@ -56,11 +55,11 @@ TEST_CASE("tools: stages compose through pipes") {
   const std::string cmd = "set -o pipefail; " + tool("mesh2angles") + " -q " + sphere() + " | " + tool("angles-edit") +
                           " jitter --degrees 1 --seed 3 | " + tool("angles-edit") + " info";
   REQUIRE(run_command("bash -c '" + cmd + "'", &out) == 0);
-  CHECK(contains(out, "TETS"));
-  CHECK(contains(out, "vpos"));
-  CHECK(contains(out, "hist  mesh2angles"));
-  CHECK(contains(out, "hist  angles-edit jitter"));
-  CHECK(contains(out, "max constraint violation"));
+  CHECK(dihedra::test::contains(out, "TETS"));
+  CHECK(dihedra::test::contains(out, "vpos"));
+  CHECK(dihedra::test::contains(out, "hist  mesh2angles"));
+  CHECK(dihedra::test::contains(out, "hist  angles-edit jitter"));
+  CHECK(dihedra::test::contains(out, "max constraint violation"));
 }
 
 TEST_CASE("tools: malformed input exits 2 naming the file and leaves no output") {
@@ -69,12 +68,12 @@ TEST_CASE("tools: malformed input exits 2 naming the file and leaves no output")
   spit(dir + "/old.daf", "old");
   std::string log;
   CHECK(run_command(tool("mesh2angles") + " " + dir + "/bad.mesh -o " + dir + "/old.daf", &log) == 2);
-  CHECK(contains(log, "bad.mesh"));
-  CHECK(contains(log, "mesh2angles: error:"));
+  CHECK(dihedra::test::contains(log, "bad.mesh"));
+  CHECK(dihedra::test::contains(log, "mesh2angles: error:"));
   CHECK(slurp(dir + "/old.daf") == "old");  // the old output is untouched
   CHECK(run_command(tool("mesh2angles") + " " + dir + "/bad.mesh -o " + dir + "/new.daf") == 2);
   CHECK_FALSE(fs::exists(dir + "/new.daf"));
-  for (const auto& entry : fs::directory_iterator(dir)) CHECK_FALSE(contains(entry.path().string(), ".tmp."));
+  for (const auto& entry : fs::directory_iterator(dir)) CHECK_FALSE(dihedra::test::contains(entry.path().string(), ".tmp."));
 }
 
 TEST_CASE("tools: a truncated field from a killed upstream stage is refused") {
@@ -82,34 +81,34 @@ TEST_CASE("tools: a truncated field from a killed upstream stage is refused") {
   std::string log;
   const std::string cmd = "head -c 200 " + sphere_field() + " | " + tool("angles-edit") + " jitter -o " + dir + "/j.daf";
   CHECK(run_command(cmd, &log) == 2);
-  CHECK(contains(log, "<stdin>"));
+  CHECK(dihedra::test::contains(log, "<stdin>"));
   CHECK_FALSE(fs::exists(dir + "/j.daf"));
 }
 
 TEST_CASE("tools: missing files, unwritable outputs and a full disk exit 1") {
   std::string log;
   CHECK(run_command(tool("mesh2angles") + " /nonexistent/in.mesh -o /tmp/never.daf", &log) == 1);
-  CHECK(contains(log, "/nonexistent/in.mesh"));
+  CHECK(dihedra::test::contains(log, "/nonexistent/in.mesh"));
   CHECK(run_command(tool("mesh2angles") + " -q " + sphere() + " -o /nonexistent-dir/out.daf", &log) == 1);
-  CHECK(contains(log, "/nonexistent-dir/out.daf"));
+  CHECK(dihedra::test::contains(log, "/nonexistent-dir/out.daf"));
   if (fs::exists("/dev/full")) CHECK(run_command(tool("angles-edit") + " jitter " + sphere_field() + " -o /dev/full", &log) == 1);
 }
 
 TEST_CASE("tools: wrong option values exit 2 with a usage hint") {
   std::string log;
   CHECK(run_command(tool("angles-edit") + " jitter --degrees -1 " + sphere_field() + " -o /dev/null", &log) == 2);
-  CHECK(contains(log, "--degrees"));
+  CHECK(dihedra::test::contains(log, "--degrees"));
   CHECK(run_command(tool("angles-edit") + " jitter --degrees nan " + sphere_field() + " -o /dev/null", &log) == 2);
   CHECK(run_command(tool("angles-edit") + " jitter --no-such-option", &log) == 2);
   CHECK(run_command(tool("angles-edit"), &log) == 2);  // a subcommand is required
   CHECK(run_command(tool("mesh2angles") + " --quality 0.5 " + sphere() + " -o /dev/null", &log) == 1);
-  CHECK(contains(log, "radius-edge"));
+  CHECK(dihedra::test::contains(log, "radius-edge"));
 }
 
 TEST_CASE("tools: every executable explains itself with --help") {
   for (const char* name : {"mesh2angles", "angles-edit"}) {
     std::string out;
     CHECK(run_command(tool(name) + " --help", &out) == 0);
-    CHECK(contains(out, "Usage"));
+    CHECK(dihedra::test::contains(out, "Usage"));
   }
 }

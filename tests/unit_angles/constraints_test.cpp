@@ -10,6 +10,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -19,7 +20,6 @@ using namespace dihedra::angles;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Fixture {
   TetMesh mesh;
@@ -131,7 +131,7 @@ TEST_CASE("constraints: row layout and residual values") {
     if (it == p.edge_sums.end() && fx.topo.edge_on_boundary[static_cast<size_t>(e)]) continue;
     const double expected = it != p.edge_sums.end() ? -0.1 : 0.0;
     CHECK(c[row] == doctest::Approx(expected).epsilon(1e-12).scale(1));
-    if (it == p.edge_sums.end()) CHECK(std::abs(wheel_sum(fx.topo, fx.theta, e) - 2 * kPi) < 1e-13);
+    if (it == p.edge_sums.end()) CHECK(std::abs(wheel_sum(fx.topo, fx.theta, e) - 2 * std::numbers::pi) < 1e-13);
     ++row;
   }
   CHECK(row == edge0 + n_edge_rows);
@@ -149,7 +149,7 @@ TEST_CASE("constraints: row layout and residual values") {
   for (int t = 0; t < T; t += 7)
     for (int col = 0; col < 6; ++col) {
       CHECK(d[10 * T + 2 * (6 * t + col)] == fx.theta(t, col) - 0.15);
-      CHECK(d[10 * T + 2 * (6 * t + col) + 1] == kPi - 0.15 - fx.theta(t, col));
+      CHECK(d[10 * T + 2 * (6 * t + col) + 1] == std::numbers::pi - 0.15 - fx.theta(t, col));
     }
   const SolidAngles omega = solid_angles(fx.theta);
   for (int t = 0; t < T; ++t)
@@ -166,7 +166,7 @@ TEST_CASE("constraints: violations report max and count per family") {
   double worst_edge = 0;
   for (int e = 0; e < fx.topo.n_edges(); ++e)
     if (!fx.topo.edge_on_boundary[static_cast<size_t>(e)])
-      worst_edge = std::max(worst_edge, std::abs(wheel_sum(fx.topo, ones, e) - 2 * kPi));
+      worst_edge = std::max(worst_edge, std::abs(wheel_sum(fx.topo, ones, e) - 2 * std::numbers::pi));
   CHECK(v.max[static_cast<size_t>(Family::edge)] == doctest::Approx(worst_edge).epsilon(1e-14));
   CHECK(v.max[static_cast<size_t>(Family::bounds)] == 0);
   CHECK(v.max[static_cast<size_t>(Family::facet)] == doctest::Approx(0).scale(1e-14));  // all tets alike
@@ -244,13 +244,13 @@ TEST_CASE("constraints: prescriptions of a field map to topology terms") {
   }();
   REQUIRE(interior >= 0);
   const auto ie = fx.topo.edges[static_cast<size_t>(interior)];
-  field.edge_sums = {{b, a, 0.9 * kPi}, {ie[1], ie[0], 1.5 * kPi}};
+  field.edge_sums = {{b, a, 0.9 * std::numbers::pi}, {ie[1], ie[0], 1.5 * std::numbers::pi}};
   field.corner_angles = {{c, a, b, 1.0}};
   field.theta_bound = 0.05;
   const Prescriptions p = prescriptions_of(field, fx.topo);
   REQUIRE(p.edge_sums.size() == 2);
-  CHECK(p.edge_sums[0] == std::pair<int, double>(fx.topo.find_edge(a, b), 0.9 * kPi));
-  CHECK(p.edge_sums[1] == std::pair<int, double>(interior, 1.5 * kPi));
+  CHECK(p.edge_sums[0] == std::pair<int, double>(fx.topo.find_edge(a, b), 0.9 * std::numbers::pi));
+  CHECK(p.edge_sums[1] == std::pair<int, double>(interior, 1.5 * std::numbers::pi));
   REQUIRE(p.corners.size() == 1);
   CHECK(p.corners[0].tet == t);
   CHECK(p.corners[0].face == f);
@@ -273,9 +273,9 @@ TEST_CASE("constraints: prescriptions of a field map to topology terms") {
   bad.edge_sums = {{0, 26, 1.0}};  // opposite corners of the cube: no edge
   throws_with(bad, "(0, 26): not an edge of the mesh");
   const int n_tets_on_edge = fx.topo.wheel_offsets[static_cast<size_t>(interior) + 1] - fx.topo.wheel_offsets[static_cast<size_t>(interior)];
-  bad.edge_sums = {{ie[0], ie[1], n_tets_on_edge * kPi}};
+  bad.edge_sums = {{ie[0], ie[1], n_tets_on_edge * std::numbers::pi}};
   throws_with(bad, "is not in (0, " + std::to_string(n_tets_on_edge) + " pi)");
-  bad.edge_sums = {{ie[0], ie[1], 2 * kPi}, {ie[1], ie[0], 2 * kPi}};
+  bad.edge_sums = {{ie[0], ie[1], 2 * std::numbers::pi}, {ie[1], ie[0], 2 * std::numbers::pi}};
   throws_with(bad, "has two prescribed sums");
   bad.edge_sums.clear();
   bad.corner_angles = {{0, 1, 26, 1.0}};
@@ -295,6 +295,6 @@ TEST_CASE("constraints: invalid prescriptions are rejected by the set") {
   CHECK_THROWS_AS(ConstraintSet(fx.topo, {{{0, 1.0}, {0, 1.0}}, {}, 0}), InvalidInput);
   CHECK_THROWS_AS(ConstraintSet(fx.topo, {{}, {{0, 2, 2, 1.0}}, 0}), InvalidInput);
   CHECK_THROWS_AS(ConstraintSet(fx.topo, {{}, {{fx.topo.n_tets, 0, 1, 1.0}}, 0}), InvalidInput);
-  CHECK_THROWS_AS(ConstraintSet(fx.topo, {{}, {}, kPi / 2}), InvalidInput);
+  CHECK_THROWS_AS(ConstraintSet(fx.topo, {{}, {}, std::numbers::pi / 2}), InvalidInput);
   CHECK_NOTHROW(ConstraintSet(fx.topo, {{}, {{0, 0, 1, 1.0}}, 0.4}));
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -16,22 +17,21 @@ using namespace dihedra;
 using namespace dihedra::angles;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }
 
 TEST_CASE("dihedral: Kuhn cube tets have angles of 45 60 and 90 degrees") {
   const TetMesh mesh = test::cube_mesh(2);
   const DihedralAngles theta = dihedral_angles(mesh.V, mesh.T);
   for (Eigen::Index i = 0; i < theta.size(); ++i) {
-    const double deg = theta.data()[i] * 180 / kPi;
+    const double deg = theta.data()[i] * 180 / std::numbers::pi;
     const bool known = std::abs(deg - 45) < 1e-12 || std::abs(deg - 60) < 1e-12 || std::abs(deg - 90) < 1e-12;
     CHECK(known);
   }
   const TetQuality q = tet_quality(mesh.V, mesh.T);
   CHECK(q.n_inverted == 0);
   CHECK(q.n_degenerate == 0);
-  CHECK(q.min_dihedral == doctest::Approx(kPi / 4).epsilon(1e-14));
-  CHECK(q.max_dihedral == doctest::Approx(kPi / 2).epsilon(1e-14));
+  CHECK(q.min_dihedral == doctest::Approx(std::numbers::pi / 4).epsilon(1e-14));
+  CHECK(q.max_dihedral == doctest::Approx(std::numbers::pi / 2).epsilon(1e-14));
   CHECK(q.min_volume == doctest::Approx(1.0 / (6 * 8)).epsilon(1e-12));
   CHECK(q.max_volume == doctest::Approx(1.0 / (6 * 8)).epsilon(1e-12));
 }
@@ -74,7 +74,7 @@ TEST_CASE("dihedral: degenerate tets are counted with a scale-relative threshold
     const DihedralAngles theta = dihedral_angles(mesh.V, mesh.T);
     CHECK(theta.allFinite());
     CHECK(theta.minCoeff() >= 0);
-    CHECK(theta.maxCoeff() <= kPi);
+    CHECK(theta.maxCoeff() <= std::numbers::pi);
   }
   // Exactly flat: degenerate, angles still finite and in [0, pi].
   TetMesh flat;
@@ -86,7 +86,7 @@ TEST_CASE("dihedral: degenerate tets are counted with a scale-relative threshold
   const DihedralAngles theta = dihedral_angles(flat.V, flat.T);
   CHECK(theta.allFinite());
   CHECK(theta.minCoeff() >= 0);
-  CHECK(theta.maxCoeff() <= kPi);
+  CHECK(theta.maxCoeff() <= std::numbers::pi);
 }
 
 TEST_CASE("dihedral: out of range ids throw") {
@@ -128,8 +128,8 @@ TEST_CASE("dihedral: solid angles of the four vertices of a tet sum below 2 pi")
     const TetMesh mesh = test::random_tet(s);
     const DihedralAngles theta = dihedral_angles(mesh.V, mesh.T);
     const SolidAngles omega = solid_angles(theta);
-    CHECK(omega.sum() == doctest::Approx(2 * theta.sum() - 4 * kPi).epsilon(1e-13));
+    CHECK(omega.sum() == doctest::Approx(2 * theta.sum() - 4 * std::numbers::pi).epsilon(1e-13));
     CHECK(omega.minCoeff() > 0);
-    CHECK(omega.sum() < 2 * kPi);
+    CHECK(omega.sum() < 2 * std::numbers::pi);
   }
 }

@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 using namespace dihedra;
@@ -19,7 +20,6 @@ using namespace dihedra::angles;
 namespace {
 
 constexpr int kTets = 200;
-constexpr double kPi = 3.14159265358979323846;
 
 /// Geometry of one tet straight from its positions.
 struct Geometry {
@@ -130,7 +130,7 @@ TEST_CASE("identities: closed-form cofactors equal Eigen minors at any angles") 
   // An algebraic identity: checked at realizable angles and at random ones.
   double worst = 0;
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> uni(0.05, kPi - 0.05);
+  std::uniform_real_distribution<double> uni(0.05, std::numbers::pi - 0.05);
   for (unsigned s = 1; s <= kTets; ++s) {
     std::array<double, 6> theta = angles_of(test::random_tet(s));
     if (s % 2 == 0)
@@ -228,7 +228,7 @@ TEST_CASE("identities: corner cosines from dihedral angles equal the face angles
 
 TEST_CASE("identities: sliver-safe corner cosine equals the direct form at any angles") {
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> uni(0.2, kPi - 0.2);
+  std::uniform_real_distribution<double> uni(0.2, std::numbers::pi - 0.2);
   double worst = 0;
   for (int n = 0; n < 2000; ++n) {
     const double t0 = uni(rng), t1 = uni(rng), t2 = uni(rng);
@@ -326,10 +326,10 @@ TEST_CASE("identities: angle excess is exact near pi") {
   // theta_a + theta_b + theta_c - pi for a sliver vertex: pi - 1e-9 + 3e-10 + 7e-10 = 0 in
   // exact arithmetic, plus the representation error of the three doubles.
   // Reference in long double, with pi split as double(pi) + (pi - double(pi)).
-  const double a = kPi - 1e-9, b = 3e-10, c = 7e-10;
+  const double a = std::numbers::pi - 1e-9, b = 3e-10, c = 7e-10;
   const long double pi_lo = 1.2246467991473531772260659322750011792e-16L;
-  const long double exact = (static_cast<long double>(a) - static_cast<long double>(kPi)) + b + c - pi_lo;
-  const double naive = a + b + c - kPi;
+  const long double exact = (static_cast<long double>(a) - static_cast<long double>(std::numbers::pi)) + b + c - pi_lo;
+  const double naive = a + b + c - std::numbers::pi;
   MESSAGE("excess " << detail::angle_excess(a, b, c) << ", naive sum " << naive);
   CHECK(std::abs(static_cast<long double>(naive) - exact) > 1e-17L);  // the naive sum is off
   CHECK(std::abs(static_cast<long double>(detail::angle_excess(a, b, c)) - exact) < 1e-24L);

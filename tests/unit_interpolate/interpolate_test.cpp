@@ -9,6 +9,8 @@
 #include <dihedra/flatten/flatten.hpp>
 #include <dihedra/reconstruct/reconstruct.hpp>
 
+#include "test_support.hpp"
+
 #include <doctest/doctest.h>
 
 #include <Eigen/Geometry>
@@ -50,7 +52,6 @@ std::string error_of(const std::function<void()>& f) {
   FAIL("no InvalidInput thrown");
   return {};
 }
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 } // namespace
 
@@ -89,16 +90,16 @@ TEST_CASE("interpolate: the automatic bound keeps poses with small angles") {
   CHECK(rms(frame(apps::interpolate({pose, pose}, {1.0, 0.0})).V, flat.V) > 1e-3 * diagonal(flat.V));
   o.auto_theta_bound = false;
   o.theta_bound = 1.0;
-  CHECK(has(error_of([&] { (void)apps::interpolate({pose}, {1.0}, {}, o); }), "angle bound 1 is not in [0, pi/4)"));
+  CHECK(test::contains(error_of([&] { (void)apps::interpolate({pose}, {1.0}, {}, o); }), "angle bound 1 is not in [0, pi/4)"));
 }
 
 TEST_CASE("interpolate: weights are validated and normalized") {
-  CHECK(has(error_of([] { (void)apps::checked_weights({0.5, 0.5}, 3); }), "2 weights for 3 poses"));
-  CHECK(has(error_of([] { (void)apps::checked_weights({1.5, -0.5}, 2); }), "weight 1 is -0.5"));
-  CHECK(has(error_of([] { (void)apps::checked_weights({std::nan(""), 1}, 2); }), "weight 0 is nan"));
-  CHECK(has(error_of([] { (void)apps::checked_weights({0.5, 0.6}, 2); }), "the weights sum to 1.1"));
-  CHECK(has(error_of([] { (void)apps::two_pose_weights(1.25); }), "t = 1.25 is not in [0, 1]"));
-  CHECK(has(error_of([] { (void)apps::two_pose_weights(-0.1); }), "t = -0.1"));
+  CHECK(test::contains(error_of([] { (void)apps::checked_weights({0.5, 0.5}, 3); }), "2 weights for 3 poses"));
+  CHECK(test::contains(error_of([] { (void)apps::checked_weights({1.5, -0.5}, 2); }), "weight 1 is -0.5"));
+  CHECK(test::contains(error_of([] { (void)apps::checked_weights({std::nan(""), 1}, 2); }), "weight 0 is nan"));
+  CHECK(test::contains(error_of([] { (void)apps::checked_weights({0.5, 0.6}, 2); }), "the weights sum to 1.1"));
+  CHECK(test::contains(error_of([] { (void)apps::two_pose_weights(1.25); }), "t = 1.25 is not in [0, 1]"));
+  CHECK(test::contains(error_of([] { (void)apps::two_pose_weights(-0.1); }), "t = -0.1"));
   // Typed weights that sum to 1 within 1e-6 are accepted and scaled to sum exactly to 1.
   const std::vector<double> w = apps::checked_weights({0.333, 0.333, 0.3340001}, 3);
   CHECK(std::abs(w[0] + w[1] + w[2] - 1) < 1e-15);
@@ -106,8 +107,8 @@ TEST_CASE("interpolate: weights are validated and normalized") {
   const std::vector<double> two = apps::two_pose_weights(0.25);
   CHECK(two == std::vector<double>{0.75, 0.25});
   const auto field = angles::angle_field_of(bar());
-  CHECK(has(error_of([&] { (void)apps::interpolate({field, field}, {1.0}); }), "1 weights for 2 poses"));
-  CHECK(has(error_of([] { (void)apps::interpolate({}, {}); }), "no pose given"));
+  CHECK(test::contains(error_of([&] { (void)apps::interpolate({field, field}, {1.0}); }), "1 weights for 2 poses"));
+  CHECK(test::contains(error_of([] { (void)apps::interpolate({}, {}); }), "no pose given"));
 }
 
 TEST_CASE("interpolate: mismatched connectivity is rejected") {
@@ -115,12 +116,12 @@ TEST_CASE("interpolate: mismatched connectivity is rejected") {
   format::AngleField b = a;
   std::swap(b.tets(7, 2), b.tets(7, 3));  // same vertices, another local order: another field
   const std::string m = error_of([&] { (void)apps::interpolate({a, b}, {0.5, 0.5}, {"A.daf", "B.daf"}); });
-  CHECK(has(m, "B.daf: connectivity differs from A.daf: tet 7 is"));
+  CHECK(test::contains(m, "B.daf: connectivity differs from A.daf: tet 7 is"));
   const format::AngleField other = angles::angle_field_of(apps::bar_mesh(1000, 4));
-  CHECK(has(error_of([&] { (void)apps::interpolate({a, other}, {0.5, 0.5}); }), "pose 1: connectivity differs from pose 0"));
+  CHECK(test::contains(error_of([&] { (void)apps::interpolate({a, other}, {0.5, 0.5}); }), "pose 1: connectivity differs from pose 0"));
   format::AngleField c = a;
   c.theta_bound = 0.2;
-  CHECK(has(error_of([&] { (void)apps::interpolate({a, c}, {0.5, 0.5}); }), "its angle bound (BNDS) differ"));
+  CHECK(test::contains(error_of([&] { (void)apps::interpolate({a, c}, {0.5, 0.5}); }), "its angle bound (BNDS) differ"));
 }
 
 TEST_CASE("interpolate: angles and record are the weighted poses") {

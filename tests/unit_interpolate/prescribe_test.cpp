@@ -9,6 +9,8 @@
 #include <dihedra/core/local_edges.hpp>
 #include <dihedra/format/prescription_text.hpp>
 
+#include "test_support.hpp"
+
 #include <doctest/doctest.h>
 
 #include <fmt/core.h>
@@ -45,7 +47,6 @@ std::string rejected(const std::vector<format::EdgeSum>& e, const std::vector<fo
   FAIL("accepted");
   return {};
 }
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 } // namespace
 
 TEST_CASE("prescribe: records are added or replace the same edge or corner") {
@@ -79,19 +80,19 @@ TEST_CASE("prescribe: unknown edges and corners and impossible sums are errors n
   const angles::Topology topo = angles::build_topology(f.tets, static_cast<int>(f.n_vertices));
   const int last = static_cast<int>(f.n_vertices) - 1;  // (0,0,0) and (1,1,1): no edge joins them
   std::string m = rejected(edges(fmt::format("0 {} 3\n", last)), {});
-  CHECK(has(m, "edges.txt: "));
-  CHECK(has(m, "not an edge of the mesh"));
-  CHECK(has(rejected(edges("0 999 3\n"), {}), "not an edge of the mesh"));
+  CHECK(test::contains(m, "edges.txt: "));
+  CHECK(test::contains(m, "not an edge of the mesh"));
+  CHECK(test::contains(rejected(edges("0 999 3\n"), {}), "not an edge of the mesh"));
   // An edge with k tets around it cannot hold a sum of k pi or more (Sec. 5.1).
   const int e = 0;
   const int k = topo.wheel_offsets[e + 1] - topo.wheel_offsets[e];
   m = rejected(edges(fmt::format("{} {} {}\n", topo.edges[e][0], topo.edges[e][1], k * std::numbers::pi + 0.01)), {});
-  CHECK(has(m, "edges.txt: prescribed edge sum"));
-  CHECK(has(m, fmt::format("the edge has {} tets", k)));
+  CHECK(test::contains(m, "edges.txt: prescribed edge sum"));
+  CHECK(test::contains(m, fmt::format("the edge has {} tets", k)));
   // A corner of a triangle that is no face of the mesh.
   m = rejected({}, corners(fmt::format("0 {} 1 1.0\n", last)));
-  CHECK(has(m, "corners.txt: prescribed corner at vertex 0"));
-  CHECK(has(m, "the triangle is not a face of the mesh"));
+  CHECK(test::contains(m, "corners.txt: prescribed corner at vertex 0"));
+  CHECK(test::contains(m, "the triangle is not a face of the mesh"));
 }
 
 TEST_CASE("prescribe: malformed prescription files are format errors with the line") {
@@ -104,8 +105,8 @@ TEST_CASE("prescribe: malformed prescription files are format errors with the li
     FAIL("read");
     return std::string();
   };
-  CHECK(has(format_error([] { (void)edges("0 1 2\n0 1\n"); }), "edges.txt: line 2: expected 2 vertex ids and a value"));
-  CHECK(has(format_error([] { (void)edges("1 0 2\n0 1 3\n"); }), "edges.txt: line 2: edge 0 1 is prescribed twice"));
-  CHECK(has(format_error([] { (void)edges("0 x 2\n"); }), "'x' is not a vertex id"));
-  CHECK(has(format_error([] { (void)corners("0 1 2 200\n", AngleUnit::degrees); }), "corners.txt: line 1: a corner angle must be below pi"));
+  CHECK(test::contains(format_error([] { (void)edges("0 1 2\n0 1\n"); }), "edges.txt: line 2: expected 2 vertex ids and a value"));
+  CHECK(test::contains(format_error([] { (void)edges("1 0 2\n0 1 3\n"); }), "edges.txt: line 2: edge 0 1 is prescribed twice"));
+  CHECK(test::contains(format_error([] { (void)edges("0 x 2\n"); }), "'x' is not a vertex id"));
+  CHECK(test::contains(format_error([] { (void)corners("0 1 2 200\n", AngleUnit::degrees); }), "corners.txt: line 1: a corner angle must be below pi"));
 }

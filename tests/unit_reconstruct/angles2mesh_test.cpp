@@ -18,7 +18,6 @@ using test::run_command;
 
 namespace {
 std::string tool() { return test::tool_dir() + "/angles2mesh"; }
-bool contains(const std::string& hay, const std::string& needle) { return hay.find(needle) != std::string::npos; }
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;
@@ -69,10 +68,10 @@ TEST_CASE("reconstruct: angles2mesh reads stdin and writes Medit on stdout with 
   const TetMesh m = format::read_tet_mesh(dir + "/o.mesh");
   CHECK(rms_error(m.V, source().V) < 1e-10);
   const std::string text = slurp(dir + "/log.txt"), json = slurp(dir + "/s.json");
-  CHECK(contains(text, "0 inverted"));
-  CHECK(contains(text, "seconds:"));
+  CHECK(test::contains(text, "0 inverted"));
+  CHECK(test::contains(text, "seconds:"));
   for (const char* key : {"\"iterations\"", "\"converged\"", "\"max\"", "\"rms\"", "\"inverted\"", "\"factor\""})
-    CHECK_MESSAGE(contains(json, key), key);
+    CHECK_MESSAGE(test::contains(json, key), key);
   // --canonical ignores the source positions: unit bounding-box diagonal.
   REQUIRE(run_command(tool() + " -q --canonical " + in + " -o " + dir + "/c.vtk") == 0);
   const TetMesh c = format::read_tet_mesh(dir + "/c.vtk");
@@ -86,11 +85,11 @@ TEST_CASE("reconstruct: angles2mesh exit codes") {
   CHECK(run_command(tool() + " " + field_path() + " --mu 0", &log) == 2);
   CHECK(run_command(tool() + " " + dir + "/missing.daf -o " + dir + "/x.mesh", &log) == 1);
   CHECK_FALSE(std::filesystem::exists(dir + "/x.mesh"));
-  CHECK(contains(log, "missing.daf"));
+  CHECK(test::contains(log, "missing.daf"));
   // Noisy angles and no iteration allowed: written, but reported as not converged (3).
   const std::string noisy = field_path(true);
   CHECK(run_command(tool() + " " + noisy + " --max-iter 0 -o " + dir + "/n.mesh", &log) == 3);
-  CHECK(contains(log, "NOT converged"));
+  CHECK(test::contains(log, "NOT converged"));
   CHECK(std::filesystem::exists(dir + "/n.mesh"));
   CHECK(run_command(tool() + " -q " + noisy + " -o " + dir + "/n.mesh") == 0);
   CHECK(run_command(tool() + " -q --method greedy " + noisy + " -o " + dir + "/g.mesh") == 0);
