@@ -9,7 +9,7 @@
 // mesh, keep the boundary, flips + smoothing, no vertex insertion); its output is checked
 // against the input's orientation (TetGen reorders the vertices of a tet it finds inverted,
 // which leaves the tangle in place with an inconsistent orientation).
-// Usage: optimize_table [--max-tets N] [--cube N] [--no-tetgen] [--theta-b RAD (0.2)] [--verbose] [--no-relax] [MESH ...]
+// Usage: optimize_table [--max-tets N] [--cube N] [--no-tetgen] [--theta-b RAD (0.2)] [--max-angle DEG (0: 180 - theta_b)] [--verbose] [--no-relax] [MESH ...]
 // (--verbose: flatten's notes and worst rows, and each inverted output tet)
 #include "test_support.hpp"
 
@@ -137,10 +137,10 @@ struct Ours {
   std::string solver;
 };
 
-Ours optimize(const TetMesh& mesh, double theta_bound) {
+Ours optimize(const TetMesh& mesh, double theta_bound, double max_angle) {
   const auto start = std::chrono::steady_clock::now();
   auto field = angles::angle_field_of(mesh);
-  apps::prepare_optimization(field, theta_bound);
+  apps::prepare_optimization(field, theta_bound, max_angle);
   flatten::Options o;
   o.immersion = reconstruct::positions_for_flattening;  // as angles-flatten does
   o.relax_bounds = relax_bounds;
@@ -208,6 +208,7 @@ int main(int argc, char** argv) {
   int cube_cells = 0;  // --cube N: also a generated N^3 x 6-tet cube (40: 384k tets, the paper's 364k-tet row)
   bool with_tetgen = true;
   double theta_bound = 0.2;  // angles-edit optimize's default
+  double max_angle = 0;      // radians; 0: pi - theta_b, as angles-edit optimize
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = std::stol(argv[++i]);
@@ -216,8 +217,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--no-relax")) relax_bounds = false;
     else if (!std::strcmp(argv[i], "--theta-b") && i + 1 < argc) theta_bound = std::stod(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-angle") && i + 1 < argc) max_angle = std::stod(argv[++i]) * std::numbers::pi / 180;
     else {
-      test::bench_positional_or_exit(argv[i], "usage: optimize_table [--max-tets N] [--cube N] [--no-tetgen] [--theta-b RAD (0.2)] [--verbose] [--no-relax] [MESH ...]\n"
+      test::bench_positional_or_exit(argv[i], "usage: optimize_table [--max-tets N] [--cube N] [--no-tetgen] [--theta-b RAD (0.2)] [--max-angle DEG (0: 180 - theta_b)] [--verbose] [--no-relax] [MESH ...]\n"
                                               "Table 1 of the paper (untangling with a fixed boundary); see bench/optimize_table.cpp");
       paths.push_back(argv[i]);
     }
@@ -266,7 +268,7 @@ int main(int argc, char** argv) {
     const Quality before = quality_of(mesh.V, mesh.T);
     std::string ours;
     try {
-      const Ours o = optimize(mesh, theta_bound);
+      const Ours o = optimize(mesh, theta_bound, max_angle);
       ours = fmt::format("{} {:6.2f} {:6.1f} {:9.2e} {:7.2f} {:>4}", cell(o.after), o.free_after.first, o.free_after.second,
                          o.boundary_move, o.seconds, o.converged ? "yes" : "NO");
       failures += (o.after.inverted == 0 && o.boundary_move == 0) ? 0 : 1;

@@ -60,6 +60,8 @@ void validate(const AngleField& f, const std::string& name) {
   run(check_edge_sums(f.edge_sums, f.n_vertices));
   run(check_corner_angles(f.corner_angles, f.n_vertices));
   if (f.theta_bound) run(check_theta_bound(*f.theta_bound));
+  if (f.max_angle && !f.theta_bound) bad("a max angle (amax) without theta_b (BNDS)");
+  if (f.max_angle) run(check_max_angle(*f.max_angle));
   run(check_fixed_vertices(f.fixed_vertices, f.n_vertices));
   run(check_face_labels(f.face_labels, f.n_vertices));
   run(check_provenance(f.provenance));
@@ -209,8 +211,8 @@ void write_angle_field(std::ostream& out, const AngleField& f, const std::string
   validate(f, name);
   StreamWriter w(out, name);
   // The smallest minor that defines every chunk written (spec section 9): fields without
-  // simt stay byte for byte what a 1.0 writer produced.
-  const std::uint16_t minor = f.similarity ? kSimilarityMinor : 0;
+  // simt or a max angle stay byte for byte what a 1.0 writer produced.
+  const std::uint16_t minor = f.max_angle ? kMaxAngleMinor : f.similarity ? kSimilarityMinor : 0;
   const Bytes header = header_bytes(f.n_vertices, static_cast<std::uint64_t>(f.tets.rows()), minor);
   w.bytes(header);
   // Chunk order of the spec ("Stream structure"): required, then optional, then carried.
@@ -228,6 +230,11 @@ void write_angle_field(std::ostream& out, const AngleField& f, const std::string
   if (!f.face_labels.empty()) w.chunk("PLAB", encode_face_labels(f.face_labels));
   if (!f.provenance.empty()) w.chunk("hist", encode_provenance(f.provenance));
   if (f.similarity) w.chunk("simt", encode_similarity(*f.similarity));
+  if (f.max_angle) {
+    Bytes b;
+    put_f64(b, *f.max_angle);
+    w.chunk("amax", b);
+  }
   for (const auto& c : f.unknown_chunks) w.chunk(c.tag, Payload(c.payload.data(), c.payload.size()));
   Bytes end;
   put_u32(end, crc32_of(header.data(), header.size()));
@@ -436,6 +443,8 @@ private:
     for (const auto& k : kKnownChunks)
       if (k.required && k.kind != Kind::END && !seen[static_cast<std::size_t>(k.kind)])
         fail(at, fmt::format("missing required chunk {}", k.tag));
+    if (seen[static_cast<std::size_t>(Kind::amax)] && !seen[static_cast<std::size_t>(Kind::BNDS)])
+      fail(at, "chunk amax without BNDS: a max angle needs theta_b");
   }
 
   void raise(const Check& c, std::uint64_t payload_start, const std::string& tag) const {
@@ -511,6 +520,7 @@ private:
       case Kind::BNDS:
         f.theta_bound = get_f64(p);
         raise(check_theta_bound(*f.theta_bound), at, tag);
+
         break;
       case Kind::FIXV:
         for (std::uint64_t r = 0, off = 0; off < b.size(); ++r, off += kFixedVertexRecord) {
@@ -548,6 +558,10 @@ private:
         break;
       }
       case Kind::simt: decode_similarity(tag, b, at, f); break;
+      case Kind::amax:
+        f.max_angle = get_f64(p);
+        raise(check_max_angle(*f.max_angle), at, tag);
+        break;
       case Kind::TETS:
       case Kind::ANGL:
       case Kind::vpos:

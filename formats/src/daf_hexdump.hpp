@@ -110,6 +110,7 @@ private:
       case Kind::PLAB: return "polycube face labels";
       case Kind::hist: return "provenance";
       case Kind::simt: return "similarity after reconstruction";
+      case Kind::amax: return "angle upper bound";
       case Kind::END: return "end of field";
       case Kind::unknown: return "unknown, carried through";
     }
@@ -186,6 +187,9 @@ private:
         }
         break;
       case Kind::simt: similarity(size); break;
+      case Kind::amax:
+        records(size, kMaxAngleRecord, [&](std::uint64_t) { line(8, fmt::format("max angle = {}", f64())); });
+        break;
       case Kind::END:
         if (size != kEndRecord) return;
         line(4, fmt::format("header crc32 = {:08x} ({})", u32(), u32() == header_crc_ ? "ok" : "MISMATCH"));

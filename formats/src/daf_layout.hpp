@@ -35,11 +35,11 @@ inline constexpr std::uint64_t kMaxHistBytes = std::uint64_t{1} << 24;      // 1
 inline constexpr std::uint64_t kMaxAncillaryBytes = std::uint64_t{1} << 40; // any unknown chunk
 
 // --- Chunk catalogue (spec section "Chunk catalogue"), in the order our writer emits ---
-enum class Kind { TETS, ANGL, vpos, ESUM, CANG, BNDS, FIXV, PLAB, hist, simt, END, unknown };
+enum class Kind { TETS, ANGL, vpos, ESUM, CANG, BNDS, FIXV, PLAB, hist, simt, amax, END, unknown };
 
 /// Record sizes in bytes (0 = free-form payload).
 inline constexpr std::uint64_t kTetRecord = 16, kAngleRecord = 48, kPositionRecord = 24,
-                               kEdgeSumRecord = 16, kCornerAngleRecord = 24, kBoundRecord = 8,
+                               kEdgeSumRecord = 16, kCornerAngleRecord = 24, kBoundRecord = 8, kMaxAngleRecord = 8,
                                kFixedVertexRecord = 32, kFaceLabelRecord = 16, kEndRecord = 8;
 
 /// simt (version 1.1): a fixed part (n_weights u32, flags u32, centroid 3 f64, volume f64),
@@ -50,6 +50,8 @@ inline constexpr std::uint32_t kMaxSimilarityWeights = 65535;
 inline constexpr std::uint32_t kSimilarityHasReference = 1;  ///< flag bit 0; the other bits are reserved
 /// Minor version that introduced simt (the writer writes 1.0 when a field has none).
 inline constexpr std::uint16_t kSimilarityMinor = 1;
+/// Minor version that introduced amax, the upper angle bound beside BNDS.
+inline constexpr std::uint16_t kMaxAngleMinor = 2;
 /// Tolerance of the weights' sum (they sum to 1).
 inline constexpr double kWeightSumTolerance = 1e-9;
 
@@ -58,11 +60,11 @@ struct KnownChunk {
   std::string_view tag;
   bool required;
 };
-inline constexpr std::array<KnownChunk, 11> kKnownChunks{{
+inline constexpr std::array<KnownChunk, 12> kKnownChunks{{
     {Kind::TETS, "TETS", true}, {Kind::ANGL, "ANGL", true}, {Kind::vpos, "vpos", false},
     {Kind::ESUM, "ESUM", false}, {Kind::CANG, "CANG", false}, {Kind::BNDS, "BNDS", false},
     {Kind::FIXV, "FIXV", false}, {Kind::PLAB, "PLAB", false}, {Kind::hist, "hist", false},
-    {Kind::simt, "simt", false}, {Kind::END, "END ", true}}};
+    {Kind::simt, "simt", false}, {Kind::amax, "amax", false}, {Kind::END, "END ", true}}};
 
 inline Kind kind_of(std::string_view tag) {
   for (const auto& k : kKnownChunks)
@@ -113,6 +115,7 @@ inline std::uint64_t record_size(Kind kind) {
     case Kind::ESUM: return kEdgeSumRecord;
     case Kind::CANG: return kCornerAngleRecord;
     case Kind::BNDS: return kBoundRecord;
+    case Kind::amax: return kMaxAngleRecord;
     case Kind::FIXV: return kFixedVertexRecord;
     case Kind::PLAB: return kFaceLabelRecord;
     case Kind::END: return kEndRecord;
@@ -135,6 +138,7 @@ inline std::optional<std::string> size_problem(Kind kind, std::uint64_t size, st
       return fmt::format("payload_size {} is not {} x {} = {}", size, rec, per_vertex ? "n_vertices" : "n_tets", want);
     }
     case Kind::BNDS:
+    case Kind::amax:
     case Kind::END:
       if (size == rec) return std::nullopt;
       return fmt::format("payload_size {} is not {}", size, rec);

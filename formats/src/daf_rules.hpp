@@ -117,6 +117,12 @@ inline Check check_theta_bound(double theta_b) {
   return Problem{0, fmt::format("theta_b {} is outside [0, pi/4)", theta_b)};
 }
 
+/// amax (1.2): a range that holds a right angle (a mesh needs them).
+inline Check check_max_angle(double max_angle) {
+  if (std::isfinite(max_angle) && max_angle > std::numbers::pi / 2 && max_angle <= std::numbers::pi) return std::nullopt;
+  return Problem{0, fmt::format("max angle {} is outside (pi/2, pi]", max_angle)};
+}
+
 inline Check check_fixed_vertices(const std::vector<FixedVertex>& fixed, std::uint64_t n_vertices) {
   for (std::size_t r = 0; r < fixed.size(); ++r) {
     const auto& f = fixed[r];

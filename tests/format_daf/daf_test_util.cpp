@@ -102,6 +102,8 @@ void require_identical(const AngleField& a, const AngleField& b) {
   }
   REQUIRE(a.theta_bound.has_value() == b.theta_bound.has_value());
   if (a.theta_bound) CHECK(same_bits(*a.theta_bound, *b.theta_bound));
+  REQUIRE(a.max_angle.has_value() == b.max_angle.has_value());
+  if (a.max_angle) CHECK(same_bits(*a.max_angle, *b.max_angle));
   REQUIRE(a.fixed_vertices.size() == b.fixed_vertices.size());
   for (std::size_t i = 0; i < a.fixed_vertices.size(); ++i) {
     CHECK(a.fixed_vertices[i].vertex == b.fixed_vertices[i].vertex);
@@ -242,6 +244,12 @@ Stream stream_of(const AngleField& f) {
         for (int k = 0; k < 3; ++k) put_f64(b, (*m.reference)(i, k));
     s.chunks.push_back({"simt", b});
     s.minor = 1;  // section 9: the writer writes 1.1 exactly when simt is present
+  }
+  if (f.max_angle) {
+    Bytes b;
+    put_f64(b, *f.max_angle);
+    s.chunks.push_back({"amax", b});
+    s.minor = 2;  // ... and 1.2 when amax is present
   }
   for (const auto& c : f.unknown_chunks) s.chunks.push_back({c.tag, c.payload});
   return s;

@@ -290,6 +290,24 @@ TEST_CASE("format_daf: theta_b must lie in the half-open range 0 to pi over 4") 
   CHECK(*from_bytes(encode(s)).theta_bound == 0.0);
 }
 
+TEST_CASE("format_daf: a max angle (amax) must lie in (pi/2, pi], hold 8 bytes and come with BNDS") {
+  AngleField f = full_field();
+  f.max_angle = 2.5;
+  const Stream with = stream_of(f);
+  for (double bad : {std::numbers::pi / 2, 3.2, std::nan("")}) {
+    Stream s = with;
+    set_u64(chunk(s, "amax").payload, 0, std::bit_cast<std::uint64_t>(bad));
+    CHECK_HAS(err(s), "chunk amax: max angle ");
+    CHECK_HAS(err(s), "is outside (pi/2, pi]");
+  }
+  Stream s = with;
+  chunk(s, "amax").payload.resize(16);
+  CHECK_HAS(err(s), "chunk amax: payload_size 16 is not 8");
+  s = with;
+  std::erase_if(s.chunks, [](const auto& c) { return c.tag == "BNDS"; });
+  CHECK_HAS(err(s), "chunk amax without BNDS: a max angle needs theta_b");
+}
+
 TEST_CASE("format_daf: non-zero pad and END mismatches rejected") {
   Bytes b = to_bytes(one_tet_field());
   const auto map = chunk_map(b);
@@ -333,6 +351,8 @@ TEST_CASE("format_daf: writer rejects fields that break invariants") {
       {"esum", [](format::AngleField& f) { f.edge_sums[0].b = 0; }, "edge sum 0: vertex id 0 appears twice"},
       {"cang", [](format::AngleField& f) { f.corner_angles[1].value = -0.5; }, "corner angle 1: value -0.5 is not an angle"},
       {"bnds", [](format::AngleField& f) { f.theta_bound = 1.0; }, "theta_b 1 is outside [0, pi/4)"},
+      {"max angle", [](format::AngleField& f) { f.max_angle = 1.0; }, "max angle 1 is outside (pi/2, pi]"},
+      {"max angle alone", [](format::AngleField& f) { f.theta_bound.reset(); f.max_angle = 2.5; }, "a max angle (amax) without theta_b"},
       {"fixv", [](format::AngleField& f) { f.fixed_vertices[0].vertex = 8; }, "fixed vertex 0: vertex id 8 >= n_vertices 6"},
       {"plab", [](format::AngleField& f) { f.face_labels[2].label = -1; }, "face label 2: label -1 is not 0..5"},
       {"hist", [](format::AngleField& f) { f.provenance[1] = "two\nlines"; }, "provenance line 1 contains a newline"},

@@ -54,6 +54,21 @@ TEST_CASE("format_daf: round trip keeps every chunk bit for bit") {
   CHECK(to_bytes(g) == bytes);
 }
 
+TEST_CASE("format_daf: a max angle (amax) round trips as version 1.2") {
+  AngleField f = full_field();
+  f.similarity.reset();
+  const Bytes plain = to_bytes(f);
+  CHECK(plain[10] == 0);  // minor (u16 LE at offset 10): 1.0 without simt and max angle
+  f.max_angle = 2.54;
+  const Bytes bytes = to_bytes(f);
+  CHECK(bytes[10] == 2);
+  CHECK(bytes.size() == plain.size() + 16 + 8);  // chunk header and an f64
+  const AngleField g = from_bytes(bytes);
+  require_identical(f, g);
+  CHECK(*g.max_angle == 2.54);
+  CHECK(encode(stream_of(f)) == bytes);  // the spec-only encoder agrees
+}
+
 TEST_CASE("format_daf: writer emits the spec chunk order") {
   std::vector<std::string> tags;
   for (const auto& [tag, where] : chunk_map(to_bytes(full_field()))) tags.push_back(tag);

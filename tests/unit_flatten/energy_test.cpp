@@ -36,7 +36,7 @@ TEST_CASE("flatten energy: objective weight sums dihedral and solid angle change
 
 TEST_CASE("flatten energy: gradient matches central differences") {
   const auto field = noisy_cube(4);
-  const Problem problem(field, 0.3, 1e-3);  // bounds active on some angles
+  const Problem problem(field, 0.3, -1, 1e-3);  // bounds active on some angles
   AngleEnergy energy(problem);
   DihedralAngles theta = field.angles;
   std::mt19937 rng(5);
@@ -56,7 +56,7 @@ TEST_CASE("flatten energy: gradient matches central differences") {
 
 TEST_CASE("flatten energy: violations per family match the angles module") {
   const auto field = noisy_cube(3);
-  const Problem problem(field, 0.2, 1e-6);
+  const Problem problem(field, 0.2, -1, 1e-6);
   AngleEnergy energy(problem);
   energy.value(field.angles);
   const auto mine = energy.violations();
@@ -69,7 +69,7 @@ TEST_CASE("flatten energy: violations per family match the angles module") {
 
 TEST_CASE("flatten energy: rows are attached to their tets and edges") {
   const auto field = noisy_cube(1);
-  const Problem problem(field, 0.1, 1e-6);
+  const Problem problem(field, 0.1, -1, 1e-6);
   const auto& topo = problem.topology();
   int edges = 0;
   for (const auto& row : problem.equality_rows()) {
@@ -86,7 +86,7 @@ TEST_CASE("flatten energy: rows are attached to their tets and edges") {
 
 TEST_CASE("flatten energy: reduced spaces satisfy the rows they drop") {
   const auto field = noisy_cube(2);
-  const Problem problem(field, 0.1, 1e-6);
+  const Problem problem(field, 0.1, -1, 1e-6);
   const PositionSpace positions(problem, *field.positions);
   const LengthSpace lengths(problem, field.angles);
   for (const ReducedSpace* space : {static_cast<const ReducedSpace*>(&positions), static_cast<const ReducedSpace*>(&lengths)}) {
@@ -106,7 +106,7 @@ TEST_CASE("flatten energy: reduced spaces satisfy the rows they drop") {
 
 TEST_CASE("flatten energy: reduced space Jacobians match central differences") {
   const auto field = noisy_cube(2);
-  const Problem problem(field, 0.1, 1e-6);
+  const Problem problem(field, 0.1, -1, 1e-6);
   const PositionSpace positions(problem, *field.positions);
   const LengthSpace lengths(problem, field.angles);
   std::mt19937 rng(9);

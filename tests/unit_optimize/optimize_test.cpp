@@ -53,19 +53,22 @@ TetMesh ring_mesh(int n) {
 struct Untangled {
   int inverted_before = 0, inverted_after = 0;
   double max_boundary_move = 0, min_deg = 0, max_deg = 0;
+  double free_max_deg = 0;  ///< over the tets with a vertex off the boundary (the ones that move)
+  int relaxed_tets = 0;
   bool converged = false;
 };
 
-Untangled untangle(const TetMesh& tangled, double theta_bound = 0.2, bool relax_bounds = true) {
+Untangled untangle(const TetMesh& tangled, double theta_bound = 0.2, bool relax_bounds = true, double max_angle = 0) {
   Untangled u;
   u.inverted_before = angles::tet_quality(tangled.V, tangled.T).n_inverted;
   auto field = angles::angle_field_of(tangled);
-  apps::prepare_optimization(field, theta_bound);
+  apps::prepare_optimization(field, theta_bound, max_angle);
   flatten::Options o;
   o.immersion = reconstruct::positions_for_flattening;
   o.relax_bounds = relax_bounds;
   const auto r = flatten::flatten(field, o);
   u.converged = r.converged;
+  u.relaxed_tets = r.relaxed_tets;
   const auto rec = reconstruct::reconstruct(field);
   CHECK(rec.report.mode == "fixed");
   u.inverted_after = angles::tet_quality(rec.V, tangled.T).n_inverted;
@@ -75,6 +78,9 @@ Untangled untangle(const TetMesh& tangled, double theta_bound = 0.2, bool relax_
   const DihedralAngles a = angles::dihedral_angles(rec.V, tangled.T);
   u.min_deg = a.minCoeff() * 180 / std::numbers::pi;
   u.max_deg = a.maxCoeff() * 180 / std::numbers::pi;
+  for (Eigen::Index t = 0; t < a.rows(); ++t)
+    for (int k = 0; k < 4; ++k)
+      if (!boundary.count(tangled.T(t, k))) u.free_max_deg = std::max(u.free_max_deg, a.row(t).maxCoeff() * 180 / std::numbers::pi);
   return u;
 }
 
@@ -113,6 +119,27 @@ TEST_CASE("optimize: a tangled ring of genus 1 comes back untangled with its bou
   const TetMesh ring = ring_mesh(6);
   CHECK(angles::tet_quality(ring.V, ring.T).n_inverted == 0);
   check_untangled(ring, "ring_mesh(6)");
+}
+
+TEST_CASE("optimize: a max angle below pi - theta_b bounds the largest angle of the tets that move (Table 1)") {
+  // The paper's Table 1 reaches 17 / 146 deg; theta_b 0.3 rad with max angle pi - 0.6 (145.6
+  // deg) asks for that on the real meshes (bench/optimize_table). This ball's boundary is kind:
+  // theta_b alone leaves its free tets at about 130 deg, so the test asks for 120.
+  const TetMesh ball = apps::ball_mesh(6);
+  TetMesh tangled = ball;
+  tangled.V = apps::tangled(ball, 0.1, 7).V;
+  const double max_angle = 2 * std::numbers::pi / 3, max_deg = 120;
+  const Untangled plain = untangle(tangled, 0.3);
+  const Untangled bounded = untangle(tangled, 0.3, true, max_angle);
+  MESSAGE("free tets' largest angle: " << plain.free_max_deg << " deg with theta_b only, " << bounded.free_max_deg << " deg with max angle "
+                                       << max_deg << " (" << bounded.relaxed_tets << " tets relaxed)");
+  CHECK(plain.free_max_deg > max_deg + 1);  // the bound has work to do here
+  CHECK(bounded.converged);
+  CHECK(bounded.inverted_after == 0);
+  CHECK(bounded.max_boundary_move == 0);
+  CHECK(bounded.relaxed_tets == 0);
+  CHECK(bounded.free_max_deg <= max_deg + 1e-4);
+  CHECK(bounded.min_deg > 0);
 }
 
 TEST_CASE("optimize: where the fixed boundary leaves no room for theta_b, the bound is relaxed there and no tet inverts") {

@@ -9,6 +9,8 @@
 #include <dihedra/format/angle_field.hpp>
 #include <dihedra/format/prescription_text.hpp>
 
+#include <numbers>
+
 namespace {
 namespace cli = dihedra::cli;
 namespace format = dihedra::format;
@@ -130,6 +132,10 @@ int main(int argc, char** argv) {
   optimize->add_option("--theta-b", optimize_theta_b, "angle bound theta_b (radians) of the tets that can move, lowered where the boundary needs it "
                        "(Table 2: 0.15-0.2; Table 1's worst results, 14-16 deg, need about 0.25-0.3)")
       ->check(CLI::Range(1e-6, 0.785))->capture_default_str();
+  double optimize_max_angle = 0;
+  optimize->add_option("--max-angle", optimize_max_angle, "largest dihedral angle (degrees) of the tets that can move, raised where the "
+                       "boundary needs it; 0: 180 - theta_b. Table 1's extremes (17 / 146 deg): --theta-b 0.3 --max-angle 145.6")
+      ->check(cli::MaxAngleDegrees)->capture_default_str();
   Interpolation interp;
   auto* interpolate = app.add_subcommand("interpolate", "linear interpolation of the angles of poses sharing connectivity (Sec. 5.2)");
   interpolate->add_option("poses", interp.poses, "angle fields of the poses (.daf), at least one")->required();
@@ -175,9 +181,10 @@ int main(int argc, char** argv) {
     if (*regular) return edit(io, argc, argv, [](format::AngleField& f) { dihedra::apps::make_regular(f); });
     if (*optimize)
       return edit(io, argc, argv, [&](format::AngleField& f) {
-        const auto r = dihedra::apps::prepare_optimization(f, optimize_theta_b);
-        cli::note("optimize: {} boundary edge sums, {} boundary corners prescribed, {} boundary vertices fixed, theta_b {:.4f} rad",
-                  r.n_boundary_edges, r.n_boundary_corners, r.n_fixed_vertices, r.theta_bound);
+        const auto r = dihedra::apps::prepare_optimization(f, optimize_theta_b, optimize_max_angle * std::numbers::pi / 180);
+        cli::note("optimize: {} boundary edge sums, {} boundary corners prescribed, {} boundary vertices fixed, theta_b {:.4f} rad, "
+                  "max angle {:.2f} deg", r.n_boundary_edges, r.n_boundary_corners, r.n_fixed_vertices, r.theta_bound,
+                  r.max_angle * 180 / std::numbers::pi);
         if (r.n_fixed_tets > 0)
           cli::note("optimize: {} tets have four fixed vertices: their shape is kept ({} more corners prescribed, no theta_b)",
                     r.n_fixed_tets, r.n_fixed_tet_corners);

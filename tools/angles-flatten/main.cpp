@@ -39,6 +39,7 @@ void write_stats(const std::string& path, const fl::Report& r, const fl::Options
   s.set("iterations", r.iterations);
   s.set("seconds", V{r.seconds});
   s.set("options.theta_b", V{r.theta_bound});
+  s.set("options.max_angle_deg", V{r.max_angle * deg});
   s.set("options.relax_bounds", V{o.relax_bounds});
   s.set("relaxed_tets", r.relaxed_tets);
   s.set("min_tet_bound", V{r.min_tet_bound});
@@ -66,6 +67,9 @@ int main(int argc, char** argv) {
   app.add_option("--space", opt.space, "unknowns of gn: auto, positions or lengths")
       ->transform(CLI::CheckedTransformer(std::map<std::string, fl::Space>{{"auto", fl::Space::automatic}, {"positions", fl::Space::positions}, {"lengths", fl::Space::lengths}}));
   app.add_option("--theta-b", opt.theta_bound, "angle bound theta_b in radians [field's BNDS, else 0.1]")->check(cli::Finite);
+  double max_angle_deg = -1;
+  app.add_option("--max-angle", max_angle_deg, "largest angle allowed, degrees; 0: 180 - theta_b [field's BNDS, else 180 - theta_b]")
+      ->check(cli::MaxAngleDegrees);
   app.add_option("--tol", opt.tolerance, "max constraint violation to reach")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--alpha", opt.alpha, "regularization factor of Eq. (6)")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--max-phases", opt.max_phases, "phases (Theta* resets) at most")->capture_default_str()->check(CLI::PositiveNumber);
@@ -83,6 +87,7 @@ int main(int argc, char** argv) {
   app.add_option("--stats", stats_path, "write a JSON summary");
   return cli::run(app, argc, argv, [&] {
     auto field = dihedra::format::read_angle_field(in);
+    if (max_angle_deg >= 0) opt.max_angle = max_angle_deg * std::numbers::pi / 180;
     opt.on_progress = progress_printer();
     if (!no_immersion) opt.immersion = dihedra::reconstruct::positions_for_flattening;  // Sec. 4 as the hook
     const fl::Report rep = fl::flatten(field, opt);

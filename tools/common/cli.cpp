@@ -180,4 +180,13 @@ const CLI::Validator Finite(
     },
     "FINITE");
 
+const CLI::Validator MaxAngleDegrees(
+    [](std::string& text) -> std::string {
+      if (!Finite(text).empty()) return Finite(text);
+      const double v = std::stod(text);
+      if (v == 0 || (v > 90 && v <= 180)) return {};
+      return "must be 0 or a number of degrees in (90, 180], got '" + text + "'";
+    },
+    "DEG");
+
 } // namespace dihedra::cli

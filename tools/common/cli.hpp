@@ -70,5 +70,7 @@ private:
 
 /// CLI11 validator: a finite number (rejects nan/inf spelled on the command line).
 extern const CLI::Validator Finite;
+/// CLI11 validator of a largest dihedral angle in degrees: 0 (the default bound) or in (90, 180].
+extern const CLI::Validator MaxAngleDegrees;
 
 } // namespace dihedra::cli

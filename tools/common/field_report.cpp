@@ -28,9 +28,10 @@ std::vector<std::string> summary_lines(const angles::FieldSummary& s) {
                                 q.n_inverted, q.n_degenerate, degrees(q.min_dihedral), degrees(q.max_dihedral), q.min_volume, q.max_volume));
   }
   if (s.n_edge_sums + s.n_corner_angles + s.n_fixed_vertices + s.n_face_labels > 0 || s.theta_bound)
-    lines.push_back(fmt::format("prescriptions: {} edge sums, {} corner angles, {} fixed vertices, {} face labels{}", s.n_edge_sums,
+    lines.push_back(fmt::format("prescriptions: {} edge sums, {} corner angles, {} fixed vertices, {} face labels{}{}", s.n_edge_sums,
                                 s.n_corner_angles, s.n_fixed_vertices, s.n_face_labels,
-                                s.theta_bound ? fmt::format(", theta_b {:.4g} rad", *s.theta_bound) : std::string()));
+                                s.theta_bound ? fmt::format(", theta_b {:.4g} rad", *s.theta_bound) : std::string(),
+                                s.max_angle_bound ? fmt::format(", max angle {:.4g} rad", *s.max_angle_bound) : std::string()));
   std::string residuals;
   for (int f = 0; f < angles::kFamilyCount; ++f) {
     if (s.violations.count[f] == 0) continue;
@@ -48,7 +49,9 @@ std::vector<std::string> section_lines(const format::AngleField& f) {
   if (f.positions) lines.push_back(fmt::format("vpos  {} source positions", f.positions->rows()));
   if (!f.edge_sums.empty()) lines.push_back(fmt::format("ESUM  {} prescribed edge sums", f.edge_sums.size()));
   if (!f.corner_angles.empty()) lines.push_back(fmt::format("CANG  {} prescribed corner angles", f.corner_angles.size()));
-  if (f.theta_bound) lines.push_back(fmt::format("BNDS  theta_b = {} rad", *f.theta_bound));
+  if (f.theta_bound)
+    lines.push_back(fmt::format("BNDS  theta_b = {} rad{}", *f.theta_bound,
+                                f.max_angle ? fmt::format(", max angle = {} rad", *f.max_angle) : std::string()));
   if (!f.fixed_vertices.empty()) lines.push_back(fmt::format("FIXV  {} fixed vertices", f.fixed_vertices.size()));
   if (!f.face_labels.empty()) lines.push_back(fmt::format("PLAB  {} labelled boundary faces", f.face_labels.size()));
   if (f.similarity)
@@ -96,6 +99,7 @@ void add_summary(Stats& stats, const angles::FieldSummary& s, const std::string&
   stats.set(key(prefix, "prescriptions.fixed_vertices"), s.n_fixed_vertices);
   stats.set(key(prefix, "prescriptions.face_labels"), s.n_face_labels);
   if (s.theta_bound) stats.set(key(prefix, "prescriptions.theta_bound"), *s.theta_bound);
+  if (s.max_angle_bound) stats.set(key(prefix, "prescriptions.max_angle"), *s.max_angle_bound);
   for (int f = 0; f < angles::kFamilyCount; ++f) {
     const std::string name = angles::family_name(static_cast<angles::Family>(f));
     stats.set(key(prefix, "constraints." + name + ".count"), s.violations.count[f]);

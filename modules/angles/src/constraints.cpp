@@ -97,14 +97,16 @@ void check_prescriptions(const Topology& topo, const Prescriptions& p) {
   }
   if (!(p.theta_bound < kPi / 2))
     throw InvalidInput("angle bound theta_b = " + std::to_string(p.theta_bound) + " leaves no room: it must be below pi / 2");
+  if (p.max_angle > 0 && !(p.max_angle > kPi / 2 && p.max_angle <= kPi))
+    throw InvalidInput("max angle " + std::to_string(p.max_angle) + " leaves no room: it must be in (pi / 2, pi]");
   for (const int t : p.unbounded_tets)
     if (t < 0 || t >= topo.n_tets) throw InvalidInput("unbounded tet " + std::to_string(t) + " is not a tet of the mesh");
   for (const TetBound& b : p.tet_bounds) {
     if (b.tet < 0 || b.tet >= topo.n_tets) throw InvalidInput("bounded tet " + std::to_string(b.tet) + " is not a tet of the mesh");
-    const double top = std::max(p.theta_bound, 0.0);
-    if (!(b.low >= 0 && b.low <= top && b.high >= 0 && b.high <= top))
-      throw InvalidInput("a bound of tet " + std::to_string(b.tet) + " is not in [0, theta_b]: " + std::to_string(b.low) + ", " +
-                         std::to_string(b.high));
+    const double top = std::max(p.theta_bound, 0.0), top_high = std::max(p.upper_margin(), 0.0);
+    if (!(b.low >= 0 && b.low <= top && b.high >= 0 && b.high <= top_high))
+      throw InvalidInput("a bound of tet " + std::to_string(b.tet) + " is not in [0, theta_b] x [0, pi - max angle]: " +
+                         std::to_string(b.low) + ", " + std::to_string(b.high));
   }
 }
 
@@ -279,7 +281,7 @@ ConstraintSet::ConstraintSet(const Topology& topology, const Prescriptions& pres
   auto impl = std::make_shared<Impl>();
   impl->n_tets = topology.n_tets;
   impl->theta_b = prescriptions.theta_bound;
-  impl->tet_bound.assign(static_cast<size_t>(topology.n_tets), {prescriptions.theta_bound, prescriptions.theta_bound});
+  impl->tet_bound.assign(static_cast<size_t>(topology.n_tets), {prescriptions.theta_bound, prescriptions.upper_margin()});
   for (const TetBound& b : prescriptions.tet_bounds) {
     auto& bound = impl->tet_bound[static_cast<size_t>(b.tet)];
     bound = {std::min(bound[0], b.low), std::min(bound[1], b.high)};
@@ -469,6 +471,7 @@ Prescriptions prescriptions_of(const format::AngleField& field, const Topology& 
                        std::to_string(topology.n_tets) + ")");
   Prescriptions p;
   p.theta_bound = field.theta_bound.value_or(0.0);
+  p.max_angle = field.max_angle.value_or(0.0);
   p.unbounded_tets = fully_fixed_tets(field);
   for (const format::EdgeSum& s : field.edge_sums) {
     const int e = topology.find_edge(s.a, s.b);

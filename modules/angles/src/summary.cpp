@@ -28,6 +28,7 @@ FieldSummary summarize(const format::AngleField& field) {
   s.n_fixed_vertices = static_cast<int>(field.fixed_vertices.size());
   s.n_face_labels = static_cast<int>(field.face_labels.size());
   s.theta_bound = field.theta_bound;
+  s.max_angle_bound = field.max_angle;
   return s;
 }
 

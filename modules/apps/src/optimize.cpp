@@ -155,9 +155,11 @@ double prescribe_edge_sums(format::AngleField& field, const std::map<std::pair<i
 
 } // namespace
 
-OptimizeReport prepare_optimization(format::AngleField& field, double theta_bound) {
+OptimizeReport prepare_optimization(format::AngleField& field, double theta_bound, double max_angle) {
   if (!(theta_bound > 0 && theta_bound < std::numbers::pi / 4))
     throw InvalidInput(fmt::format("optimize: theta_b must be in (0, pi/4) (got {})", theta_bound));
+  if (max_angle != 0 && !(max_angle > std::numbers::pi / 2 && max_angle <= std::numbers::pi))
+    throw InvalidInput(fmt::format("optimize: the max angle must be in (pi/2, pi] (got {})", max_angle));
   if (!field.positions) throw InvalidInput("optimize: the field has no source positions (run mesh2angles on the mesh to optimize)");
   const Positions& V = *field.positions;
   const TriIndices F = boundary_faces(field.tets);
@@ -180,11 +182,17 @@ OptimizeReport prepare_optimization(format::AngleField& field, double theta_boun
   report.n_fixed_tet_corners = prescribe_fixed_tet_corners(field, fully_fixed);
   const DihedralAngles source = angles::dihedral_angles(V, field.tets);
   field.theta_bound = prescribe_edge_sums(field, boundary_angle, fully_fixed, source, theta_bound, report);
+  // The max angle as asked, not narrowed like theta_b: where a sharp boundary edge leaves its
+  // one free tet more, flattening raises that tet's bound alone (flatten::Options::relax_bounds);
+  // lowering it for every tet would cost the whole mesh (sphere_cinolib_24k: 150.5 deg, 145.6 asked).
+  field.max_angle.reset();
+  if (max_angle > 0) field.max_angle = max_angle;
   // Regular targets for the tets that can move; the fixed ones aim at the shape they keep.
   field.angles.setConstant(regular_angle());
   for (Eigen::Index t = 0; t < field.tets.rows(); ++t)
     if (fully_fixed[static_cast<size_t>(t)]) field.angles.row(t) = source.row(t);
   report.theta_bound = *field.theta_bound;
+  report.max_angle = field.max_angle.value_or(std::numbers::pi - *field.theta_bound);
   report.n_boundary_edges = static_cast<int>(boundary_angle.size());
   report.n_fixed_vertices = static_cast<int>(field.fixed_vertices.size());
   return report;

@@ -365,9 +365,10 @@ Report flatten(format::AngleField& field, const Options& o) {
   if (o.lbfgs_memory < 1) throw InvalidInput("flatten: the L-BFGS memory must be at least 1");
   const DihedralAngles input = field.angles;
   Recorder rec(o, input);  // times the whole call, set-up included
-  Problem problem(field, o.theta_bound, o.alpha);
+  Problem problem(field, o.theta_bound, o.max_angle, o.alpha);
   Report report;
   report.theta_bound = problem.theta_bound();
+  report.max_angle = std::numbers::pi - problem.prescriptions().upper_margin();
   report.notes.push_back(fmt::format("set-up (topology, constraints): {:.2f} s", rec.seconds()));
   // The angle-space energy is defined for angles in (0, pi) only (corner cosines divide by sines):
   // a field may hold angles of exactly 0 or pi (flat tets), so the iterations start just inside.

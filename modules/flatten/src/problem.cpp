@@ -64,7 +64,7 @@ std::vector<RowInfo> classify(const angles::SparseRowMatrix& J, const angles::To
 
 } // namespace
 
-Problem::Problem(const format::AngleField& field, double theta_bound, double alpha)
+Problem::Problem(const format::AngleField& field, double theta_bound, double max_angle, double alpha)
     : field_(field), alpha_(alpha) {
   if (!(alpha > 0) || !std::isfinite(alpha))
     throw InvalidInput(fmt::format("flatten: alpha must be a positive number (got {})", alpha));
@@ -76,6 +76,10 @@ Problem::Problem(const format::AngleField& field, double theta_bound, double alp
   if (!(theta_bound_ < std::numbers::pi / 2))
     throw InvalidInput(fmt::format("flatten: theta_b must be in [0, pi/2) (got {})", theta_bound_));
   prescriptions_.theta_bound = theta_bound_;
+  // The upper bound likewise: pi - theta_b unless the field or the option lowers it.
+  prescriptions_.max_angle = max_angle >= 0 ? max_angle : field.max_angle.value_or(0.0);
+  if (prescriptions_.max_angle > 0 && !(prescriptions_.max_angle > std::numbers::pi / 2 && prescriptions_.max_angle <= std::numbers::pi))
+    throw InvalidInput(fmt::format("flatten: the max angle must be in (pi/2, pi] (got {})", prescriptions_.max_angle));
   for (const auto& [edge, value] : prescriptions_.edge_sums)
     if (!topology_.edge_on_boundary[edge] && std::abs(value - 2 * std::numbers::pi) > 1e-12)
       singular_interior_edge_ = true;
@@ -103,16 +107,17 @@ int Problem::relax_bounds(const DihedralAngles& theta, double threshold, double 
   for (int r = first; r < first + count; ++r)
     if (-d[r] > threshold && ineq_rows_[r].tet >= 0) hit[static_cast<std::size_t>(ineq_rows_[r].tet)][(r - first) % 2] = 1;
   int relaxed = 0;
-  const double floor = theta_bound_ / (1 << kMaxBoundHalvings);
+  const std::array<double, 2> start{theta_bound_, prescriptions_.upper_margin()};
+  const std::array<double, 2> floor{start[0] / (1 << kMaxBoundHalvings), start[1] / (1 << kMaxBoundHalvings)};
   for (int t = 0; t < n_tets(); ++t) {
     const auto& h = hit[static_cast<std::size_t>(t)];
     if (!h[0] && !h[1]) continue;
     const auto it = relaxed_.find(t);
-    std::array<double, 2> bound = it == relaxed_.end() ? std::array<double, 2>{theta_bound_, theta_bound_} : it->second;
+    std::array<double, 2> bound = it == relaxed_.end() ? start : it->second;
     bool changed = false;
     for (int side = 0; side < 2; ++side) {
       if (!h[side] || bound[side] == 0) continue;
-      bound[side] = bound[side] / 2 < floor ? 0.0 : bound[side] / 2;
+      bound[side] = bound[side] / 2 < floor[side] ? 0.0 : bound[side] / 2;
       changed = true;
     }
     if (!changed) continue;
@@ -127,7 +132,7 @@ int Problem::relax_bounds(const DihedralAngles& theta, double threshold, double 
 }
 
 double Problem::min_tet_bound() const {
-  double m = theta_bound_;
+  double m = std::min(theta_bound_, prescriptions_.upper_margin());
   for (const auto& [t, bound] : relaxed_) m = std::min({m, bound[0], bound[1]});
   return m;
 }

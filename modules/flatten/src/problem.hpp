@@ -47,7 +47,8 @@ struct RowInfo {
 class Problem {
 public:
   /// @throw InvalidInput as build_topology / prescriptions_of.
-  Problem(const format::AngleField& field, double theta_bound, double alpha);
+  /// theta_bound, max_angle < 0: the field's BNDS values (max angle: pi - theta_b without one).
+  Problem(const format::AngleField& field, double theta_bound, double max_angle, double alpha);
 
   const format::AngleField& field() const { return field_; }
   const angles::Topology& topology() const { return topology_; }
@@ -62,11 +63,11 @@ public:
   bool has_singular_interior_edge() const { return singular_interior_edge_; }
 
   /// Halve the lower (upper) bound of every tet with a lower (upper) bound row violated by more
-  /// than `threshold` at `theta` (a bound never goes below theta_b / 2^kMaxBoundHalvings; then
+  /// than `threshold` at `theta` (a margin never goes below its start / 2^kMaxBoundHalvings; then
   /// it is 0); the first time only if the bound rows carry kBoundShareOfStall of `stalled_violation`.
   /// Rows and their Jacobian pattern stay the same. Returns how many tets were relaxed.
   int relax_bounds(const DihedralAngles& theta, double threshold, double stalled_violation);
-  /// Tets whose bound is below theta_b, and the smallest bound.
+  /// Tets whose bounds were lowered, and the smallest margin of any tet's bounds (from 0 or from pi).
   int n_relaxed_tets() const { return static_cast<int>(relaxed_.size()); }
   double min_tet_bound() const;
 

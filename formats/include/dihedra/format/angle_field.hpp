@@ -17,7 +17,7 @@ namespace dihedra::format {
 inline constexpr std::uint16_t kAngleFieldMajor = 1;
 /// The newest minor version this code knows (1.1 added `simt`). The writer writes the smallest
 /// minor that defines every chunk it emits (ANGLEFIELD.md section 9).
-inline constexpr std::uint16_t kAngleFieldMinor = 1;
+inline constexpr std::uint16_t kAngleFieldMinor = 2;
 
 /// Prescribed sum of the dihedral angles around the edge (a, b) (chunk ESUM).
 struct EdgeSum { int a = 0, b = 0; double value = 0; };
@@ -51,6 +51,8 @@ struct AngleField {
   std::vector<EdgeSum> edge_sums;       ///< chunk ESUM
   std::vector<CornerAngle> corner_angles; ///< chunk CANG
   std::optional<double> theta_bound;    ///< lower bound theta_b of every angle (chunk BNDS)
+  /// Upper bound of every angle (chunk amax, 1.2); none: pi - theta_b. Needs theta_bound.
+  std::optional<double> max_angle;
   std::vector<FixedVertex> fixed_vertices; ///< chunk FIXV
   std::vector<FaceLabel> face_labels;   ///< chunk PLAB
   std::vector<std::string> provenance;  ///< one line per stage, no '\n' inside (chunk hist)

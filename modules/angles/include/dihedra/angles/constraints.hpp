@@ -9,6 +9,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <numbers>
 #include <vector>
 
 namespace dihedra::angles {
@@ -40,13 +41,18 @@ struct Prescriptions {
   std::vector<std::pair<int, double>> edge_sums;  ///< (edge id, target sum); overrides 2 pi on interior edges
   std::vector<CornerPrescription> corners;
   double theta_bound = 0;                         ///< <= 0: no bound inequalities
+  /// Largest angle allowed, when theta_bound > 0; <= 0: pi - theta_bound (Eq. 5's symmetric
+  /// bound). Mesh optimization asks for less than that (Table 1: 146 deg beside 17 deg).
+  double max_angle = 0;
   /// Tets the bound does not hold for (sorted ids): their rows stay, with theta_b 0. A tet whose
   /// four vertices are fixed (FIXV) keeps the shape they give it, however thin (Sec. 5.4 with a
   /// given boundary), so theta_b only governs the tets that can still move.
   std::vector<int> unbounded_tets;
-  /// Tets whose bounds are lowered below theta_bound: theta >= low and theta <= pi - high, with
-  /// low, high in [0, theta_bound]. Flattening lowers them where the fixed geometry leaves the
-  /// tet no room for theta_bound (flatten::Options::relax_bounds); the rows stay the same.
+  /// pi - the largest angle allowed: the margin of the upper bound rows.
+  [[nodiscard]] double upper_margin() const { return max_angle > 0 ? std::numbers::pi - max_angle : theta_bound; }
+  /// Tets whose bounds are lowered: theta >= low and theta <= pi - high, with low in
+  /// [0, theta_bound] and high in [0, upper_margin()]. Flattening lowers them where the fixed geometry leaves the
+  /// tet no room for its bounds (flatten::Options::relax_bounds); the rows stay the same.
   std::vector<TetBound> tet_bounds;
 };
 
@@ -68,7 +74,7 @@ using SparseRowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 ///   corner (in Prescriptions::corners order: cos phi_c - cos(value)).
 /// - d: cell_cofactor (row 6 t + column, C_ij for kFacePair[column]), cell_vertex_sum
 ///   (row 4 t + v, the solid angle at local vertex v), bounds (when theta_bound > 0: rows
-///   2 a and 2 a + 1 for angle a = 6 t + column: theta - theta_b and pi - theta_b - theta,
+///   2 a and 2 a + 1 for angle a = 6 t + column: theta - theta_b and pi - upper_margin() - theta,
 ///   with theta_b 0 for the unbounded tets and the lowered value for Prescriptions::tet_bounds).
 /// Within a Jacobian row, column indices are sorted. evaluate and jacobian are OpenMP
 /// parallel, allocation-free after the first call, and give bitwise the same result for any

@@ -12,6 +12,7 @@ struct OptimizeReport {
   int n_fixed_tet_corners = 0;  ///< corners of their faces prescribed beside the boundary corners
   int n_wound_edges = 0;        ///< edges whose prescribed sum adds whole turns (see below)
   double theta_bound = 0;  ///< the theta_b written to the field (BNDS)
+  double max_angle = 0;    ///< the largest angle the field allows (BNDS's upper bound, else pi - theta_b)
 };
 
 /// Prepare `field` (which must carry source positions) for optimization:
@@ -28,11 +29,14 @@ struct OptimizeReport {
 ///   as many whole turns of 2 pi as leave room for the free tets: the result then has no
 ///   inverted tet, though it covers space twice around that edge;
 /// - theta_b (BNDS) `theta_bound` (0.2 rad as in Table 2's optimization row), lowered to what
-///   the edge sums leave the free tets.
+///   the edge sums leave the free tets, and, when `max_angle` > 0, the upper bound `max_angle`
+///   (else pi - theta_b) as given: flattening relaxes it for the tets a sharp boundary edge
+///   leaves no room. The paper's Table 1 extremes (17 / 146 deg) need theta_b 0.3 and max
+///   angle pi - 0.6 (145.6 deg).
 /// @throw dihedra::InvalidInput without positions, when the boundary is not a manifold
 ///        surface (a boundary edge not in exactly two boundary triangles), when a tet with four
 ///        boundary vertices is inverted or flat, when no winding of an edge leaves room, or
-///        when theta_bound is not in (0, pi/4).
-OptimizeReport prepare_optimization(format::AngleField& field, double theta_bound = 0.2);
+///        when theta_bound is not in (0, pi/4), or max_angle (when not 0) not in (pi/2, pi].
+OptimizeReport prepare_optimization(format::AngleField& field, double theta_bound = 0.2, double max_angle = 0);
 
 } // namespace dihedra::apps

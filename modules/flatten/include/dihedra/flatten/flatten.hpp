@@ -56,6 +56,9 @@ struct Options {
   /// Angle bound theta_b of Eq. (5). < 0: the field's BNDS value, else 0.1 rad (Table 2);
   /// 0 disables the bound inequalities.
   double theta_bound = -1;
+  /// Largest angle allowed (radians). < 0: the field's BNDS upper bound, else pi - theta_b;
+  /// 0: pi - theta_b. Mesh optimization meets Table 1 with theta_b 0.3 and 2.54 (145.6 deg).
+  double max_angle = -1;
   /// Stop when every constraint holds to this (|c| for equalities, max(0, -d) for inequalities);
   /// a tenth of the 1e-6 the reconstruction figures ask for.
   double tolerance = 1e-7;
@@ -102,8 +105,9 @@ struct Report {
   int iterations = 0;            ///< over all phases
   double seconds = 0;
   double theta_bound = 0;        ///< the bound actually used
+  double max_angle = 0;          ///< the upper bound actually used (pi - theta_bound unless lowered)
   int relaxed_tets = 0;          ///< tets whose bound was lowered (Options::relax_bounds)
-  double min_tet_bound = 0;      ///< the lowest bound of any tet (theta_bound when none was lowered)
+  double min_tet_bound = 0;      ///< the smallest margin of any tet's bounds, from 0 or from pi (min(theta_b, pi - max angle) when none was lowered)
   double distance = 0;           ///< f against the input angles
   double rms_change = 0;         ///< sqrt(mean (theta - theta_input)^2), radians
   double max_change = 0;         ///< max |theta - theta_input|, radians
@@ -116,7 +120,8 @@ struct Report {
 /// Flatten the angles of `field` in place: solve problem (5) by the multi-phase penalty method
 /// of Sec. 3 (energy (6), Theta* reset after each phase) until every constraint holds to
 /// options.tolerance. Structural constraints (cell, facet, edge = 2 pi on interior edges) plus
-/// the field's prescriptions (ESUM, CANG) and theta_b <= theta <= pi - theta_b. Deterministic
+/// the field's prescriptions (ESUM, CANG) and theta_b <= theta <= max angle (pi - theta_b unless
+/// the field or the options say less). Deterministic
 /// for a given input and options.
 /// @param[in,out] field  angles replaced by the result; every other section is untouched
 /// @throw dihedra::InvalidInput when the mesh is not valid (build_topology) or a prescription
