@@ -26,8 +26,8 @@ int main(int argc, char** argv) {
   long max_tets = 1L << 40;
   bool regular = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--degrees") && i + 1 < argc) levels.push_back(std::stod(argv[++i]));
-    else if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = std::stol(argv[++i]);
+    if (!std::strcmp(argv[i], "--degrees") && i + 1 < argc) levels.push_back(dihedra::test::bench_option_value(argv, i));
+    else if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = static_cast<long>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--regular")) regular = true;
     else {
       dihedra::test::bench_positional_or_exit(argv[i], "usage: flatten_dataset [--degrees D ...] [--max-tets N] [--regular] [MESH ...]; see bench/flatten_dataset.cpp");

@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--lbfgs")) lbfgs = true;
     else if (!std::strcmp(argv[i], "--history")) g_history = true;
-    else sizes.push_back(std::atol(argv[i]));
+    else sizes.push_back(static_cast<long>(dihedra::test::bench_number_or_exit("size", argv[i], true)));
   }
   if (sizes.empty()) sizes = {5000, 20000, 40000, 100000, 364000};
   fmt::print("{:>8} {:>9} {:>6} {:>6} {:>9} {:>12} {:>10} {:>10}  solver\n", "tets", "seconds", "phases", "iters",

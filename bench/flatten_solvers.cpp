@@ -60,8 +60,8 @@ int main(int argc, char** argv) {
   double degrees = 1, tol = 1e-7;
   bool regular = false, with_lbfgs = true;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--degrees") && i + 1 < argc) degrees = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) tol = std::stod(argv[++i]);
+    if (!std::strcmp(argv[i], "--degrees") && i + 1 < argc) degrees = dihedra::test::bench_option_value(argv, i);
+    else if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) tol = dihedra::test::bench_option_value(argv, i);
     else if (!std::strcmp(argv[i], "--regular")) regular = true;
     else if (!std::strcmp(argv[i], "--no-lbfgs")) with_lbfgs = false;
     else path = argv[i];

@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
   bool chain = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--frames" && i + 1 < argc) n_frames = std::max(1, std::atoi(argv[++i]));
+    if (a == "--frames" && i + 1 < argc) n_frames = std::max(1, static_cast<int>(dihedra::test::bench_option_value(argv, i, true)));
     else if (a == "--case" && i + 1 < argc) which = argv[++i];
     else if (a == "--chain") chain = true;
     else {

@@ -4,8 +4,9 @@
 // Inputs: every valid mesh of ../shared/data/tet with its interior vertices moved at random
 // (apps::tangled, seed 1) until >= 10% of the tets are inverted, plus ../shared/data/tangled.
 // Per input: inverted tets before / after, min / max dihedral angle before / after (and after,
-// over the tets with a vertex off the boundary: the ones optimization moves), the largest
-// boundary displacement, the time. TetGen: `tetgen -rYO9/3` (reconstruct the given
+// over the tets with a vertex off the boundary: the ones optimization moves, and over the inner
+// tets, with no boundary vertex), the tets whose bounds flattening relaxed (the boundary left them
+// no room), the largest boundary displacement, the time. TetGen: `tetgen -rYO9/3` (reconstruct the given
 // mesh, keep the boundary, flips + smoothing, no vertex insertion); its output is checked
 // against the input's orientation (TetGen reorders the vertices of a tet it finds inverted,
 // which leaves the tangle in place with an inconsistent orientation).
@@ -55,17 +56,18 @@ Quality quality_of(const Positions& V, const TetIndices& T) {
 
 std::string cell(const Quality& q) { return fmt::format("{:6d} {:6.2f} {:6.1f}", q.inverted, q.min_deg, q.max_deg); }
 
-/// Dihedral range over the tets with at least one vertex off the boundary: the ones optimization
-/// moves (a tet with four boundary vertices keeps its shape, however thin).
-std::pair<double, double> free_range(const Positions& V, const TetIndices& T) {
+/// Dihedral range (deg) over the tets with at most `max_on_boundary` boundary vertices: 3 gives
+/// the tets optimization moves (a tet with four boundary vertices keeps its shape, however
+/// thin), 0 the inner tets, which no boundary face or edge constrains.
+std::pair<double, double> range_near_boundary(const Positions& V, const TetIndices& T, int max_on_boundary) {
   const TriIndices F = boundary_faces(T);
   std::set<int> boundary(F.data(), F.data() + F.size());
   const DihedralAngles a = angles::dihedral_angles(V, T);
   double lo = 180, hi = 0;
   for (Eigen::Index t = 0; t < T.rows(); ++t) {
-    bool fixed = true;
-    for (int k = 0; k < 4; ++k) fixed = fixed && boundary.count(T(t, k));
-    if (fixed) continue;
+    int on_boundary = 0;
+    for (int k = 0; k < 4; ++k) on_boundary += boundary.count(T(t, k)) ? 1 : 0;
+    if (on_boundary > max_on_boundary) continue;
     lo = std::min(lo, a.row(t).minCoeff() * 180 / std::numbers::pi);
     hi = std::max(hi, a.row(t).maxCoeff() * 180 / std::numbers::pi);
   }
@@ -131,7 +133,8 @@ void explain(const format::AngleField& field, const flatten::Report& r, const re
 
 struct Ours {
   Quality after;
-  std::pair<double, double> free_after;
+  std::pair<double, double> free_after, inner_after;
+  int relaxed_tets = 0;
   double boundary_move = 0, seconds = 0;
   bool converged = false;
   std::string solver;
@@ -162,7 +165,9 @@ Ours optimize(const TetMesh& mesh, double theta_bound, double max_angle) {
   out.converged = r.converged;
   out.solver = r.solver;
   out.after = quality_of(rec.V, mesh.T);
-  out.free_after = free_range(rec.V, mesh.T);
+  out.free_after = range_near_boundary(rec.V, mesh.T, 3);
+  out.inner_after = range_near_boundary(rec.V, mesh.T, 0);
+  out.relaxed_tets = r.relaxed_tets;
   const TriIndices F = boundary_faces(mesh.T);
   for (Eigen::Index i = 0; i < F.size(); ++i)
     out.boundary_move = std::max(out.boundary_move, (rec.V.row(F.data()[i]) - mesh.V.row(F.data()[i])).norm());
@@ -211,13 +216,13 @@ int main(int argc, char** argv) {
   double max_angle = 0;      // radians; 0: pi - theta_b, as angles-edit optimize
   std::vector<std::string> paths;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = std::stol(argv[++i]);
-    else if (!std::strcmp(argv[i], "--cube") && i + 1 < argc) cube_cells = std::stoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--max-tets") && i + 1 < argc) max_tets = static_cast<long>(dihedra::test::bench_option_value(argv, i, true));
+    else if (!std::strcmp(argv[i], "--cube") && i + 1 < argc) cube_cells = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--no-tetgen")) with_tetgen = false;
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--no-relax")) relax_bounds = false;
-    else if (!std::strcmp(argv[i], "--theta-b") && i + 1 < argc) theta_bound = std::stod(argv[++i]);
-    else if (!std::strcmp(argv[i], "--max-angle") && i + 1 < argc) max_angle = std::stod(argv[++i]) * std::numbers::pi / 180;
+    else if (!std::strcmp(argv[i], "--theta-b") && i + 1 < argc) theta_bound = dihedra::test::bench_option_value(argv, i);
+    else if (!std::strcmp(argv[i], "--max-angle") && i + 1 < argc) max_angle = dihedra::test::bench_option_value(argv, i) * std::numbers::pi / 180;
     else {
       test::bench_positional_or_exit(argv[i], "usage: optimize_table [--max-tets N] [--cube N] [--no-tetgen] [--theta-b RAD (0.2)] [--max-angle DEG (0: 180 - theta_b)] [--verbose] [--no-relax] [MESH ...]\n"
                                               "Table 1 of the paper (untangling with a fixed boundary); see bench/optimize_table.cpp");
@@ -232,9 +237,9 @@ int main(int argc, char** argv) {
     }
   }
   const std::string dir = test::temp_dir();
-  fmt::print("{:<32} {:>7} | {:^20} | {:^20} {:^13} {:>9} {:>7} {:>4} | tetgen -rYO9/3: {:^20} {:>9} {:>7}\n", "input", "tets",
-             "before: inv min max", "ours: inv min max", "free: min max", "bnd move", "seconds", "conv", "inv min max", "bnd move",
-             "seconds");
+  fmt::print("{:<32} {:>7} | {:^20} | {:^20} {:^13} {:^13} {:>7} {:>9} {:>7} {:>4} | tetgen -rYO9/3: {:^20} {:>9} {:>7}\n", "input",
+             "tets", "before: inv min max", "ours: inv min max", "free: min max", "inner: min max", "relaxed", "bnd move", "seconds",
+             "conv", "inv min max", "bnd move", "seconds");
   int failures = 0;
   if (cube_cells > 0) paths.insert(paths.begin(), fmt::format("cube_mesh({})", cube_cells));
   for (const auto& path : paths) {
@@ -257,7 +262,7 @@ int main(int argc, char** argv) {
         untangled_source = &source;
         mesh.V = apps::tangled(mesh, 0.1, 1).V;
         if (verbose) {
-          const auto [lo, hi] = free_range(source, mesh.T);
+          const auto [lo, hi] = range_near_boundary(source, mesh.T, 3);
           fmt::print("  untangled source: free tets {:.2f}/{:.2f} deg\n", lo, hi);
         }
       } catch (const Error& e) {
@@ -269,8 +274,9 @@ int main(int argc, char** argv) {
     std::string ours;
     try {
       const Ours o = optimize(mesh, theta_bound, max_angle);
-      ours = fmt::format("{} {:6.2f} {:6.1f} {:9.2e} {:7.2f} {:>4}", cell(o.after), o.free_after.first, o.free_after.second,
-                         o.boundary_move, o.seconds, o.converged ? "yes" : "NO");
+      ours = fmt::format("{} {:6.2f} {:6.1f} {:6.2f} {:6.1f} {:7d} {:9.2e} {:7.2f} {:>4}", cell(o.after), o.free_after.first,
+                         o.free_after.second, o.inner_after.first, o.inner_after.second, o.relaxed_tets, o.boundary_move,
+                         o.seconds, o.converged ? "yes" : "NO");
       failures += (o.after.inverted == 0 && o.boundary_move == 0) ? 0 : 1;
     } catch (const Error& e) {
       ours = fmt::format("error: {}", e.what());

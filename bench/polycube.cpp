@@ -98,6 +98,8 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   dihedra::flatten::Report fl;
   try {
     fl = dihedra::flatten::flatten(field, fo);
+    if (g_verbose)
+      for (const auto& n : fl.notes) std::fprintf(stderr, "  note: %s\n", n.c_str());
   } catch (const OutOfTime& stop) {
     r.t_flatten = since(t);
     std::snprintf(r.error, sizeof r.error, "flatten stopped after %.0f s, max violation %.1e", r.t_flatten, stop.violation);
@@ -171,19 +173,19 @@ int main(int argc, char** argv) {
   std::vector<long> sizes;
   std::vector<std::string> match;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--timeout") && i + 1 < argc) timeout = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--timeout") && i + 1 < argc) timeout = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--match") && i + 1 < argc) match.emplace_back(argv[++i]);
     else if (!std::strcmp(argv[i], "--edit-only")) g_edit_only = true;
     else if (!std::strcmp(argv[i], "--no-relax")) g_relax = false;
     else if (!std::strcmp(argv[i], "--verbose")) g_verbose = true;
-    else if (!std::strcmp(argv[i], "--smoothing") && i + 1 < argc) g_smoothing = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--smoothing") && i + 1 < argc) g_smoothing = dihedra::test::bench_option_value(argv, i);
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;
     else {
       dihedra::test::bench_positional_or_exit(argv[i], "usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--no-dataset] [--no-spheres]\n"
                                                        "                [--match S ...] [--edit-only] [--sphere TETS ...]; see bench/polycube.cpp");
-      sizes.push_back(std::atol(argv[i]));
+      sizes.push_back(static_cast<long>(dihedra::test::bench_number_or_exit("size", argv[i], true)));
     }
   }
   if (sizes.empty()) sizes = {2500, 5000, 10000, 20000, 37000, 80000};

@@ -312,24 +312,24 @@ int main(int argc, char** argv) {
   int cube_n = 20;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--bits" && i + 1 < argc) bit_list.push_back(std::stoi(argv[++i]));
+    if (a == "--bits" && i + 1 < argc) bit_list.push_back(static_cast<int>(dihedra::test::bench_option_value(argv, i, true)));
     else if (a == "--coding" && i + 1 < argc) codings.push_back(argv[++i]);
-    else if (a == "--max-tets" && i + 1 < argc) max_tets = std::stol(argv[++i]);
-    else if (a == "--min-tets" && i + 1 < argc) min_tets = std::stol(argv[++i]);
+    else if (a == "--max-tets" && i + 1 < argc) max_tets = static_cast<long>(dihedra::test::bench_option_value(argv, i, true));
+    else if (a == "--min-tets" && i + 1 < argc) min_tets = static_cast<long>(dihedra::test::bench_option_value(argv, i, true));
     else if (a == "--only-tet") only_tet = true;
-    else if (a == "--cube" && i + 1 < argc) cube_n = std::stoi(argv[++i]);
+    else if (a == "--cube" && i + 1 < argc) cube_n = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (a == "--no-cube") cube = false;
     else if (a == "--rates-only") rates_only = true;
-    else if (a == "--flatten-phases" && i + 1 < argc) g_flatten_phases = std::stoi(argv[++i]);
-    else if (a == "--max-iter" && i + 1 < argc) g_max_iterations = std::stoi(argv[++i]);
+    else if (a == "--flatten-phases" && i + 1 < argc) g_flatten_phases = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
+    else if (a == "--max-iter" && i + 1 < argc) g_max_iterations = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (a == "--write-cube" && i + 2 < argc) {  // the generated cube as a mesh file, for the tools
-      const int n = std::stoi(argv[++i]);
+      const int n = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
       format::write_tet_mesh(argv[++i], test::cube_mesh(n, 0.2, 1));
       return 0;
     }
     else if (a == "--no-data") data = false;
     else if (a == "--timing" && i + 1 < argc) {
-      timing(std::stoi(argv[++i]));
+      timing(static_cast<int>(dihedra::test::bench_option_value(argv, i, true)));
       return 0;
     } else {
       test::bench_positional_or_exit(

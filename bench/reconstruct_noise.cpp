@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   std::vector<double> noise;
   for (int i = 1; i < argc; ++i) {
     if (std::filesystem::exists(argv[i])) path = argv[i];
-    else noise.push_back(std::atof(argv[i]));
+    else noise.push_back(dihedra::test::bench_number_or_exit("noise", argv[i]));
   }
   if (noise.empty()) noise = {0.5, 2.0};
   if (path.empty() && dihedra::test::shared_data()) path = *dihedra::test::shared_data() + "/tet/sphere_ipc_7k.msh";

@@ -48,7 +48,7 @@ Row run(int n) {
 
 int main(int argc, char** argv) {
   std::vector<int> sizes;
-  for (int i = 1; i < argc; ++i) sizes.push_back(std::atoi(argv[i]));
+  for (int i = 1; i < argc; ++i) sizes.push_back(static_cast<int>(dihedra::test::bench_number_or_exit("size", argv[i], true)));
   if (sizes.empty()) sizes = {10, 16, 22, 28, 37};
   fmt::print("# spectral reconstruction of the generated ball (test::ball_mesh), angles of the exact mesh\n");
   fmt::print("# total_s is wall time of reconstruct(); cpu_s its user+system time over all threads\n");

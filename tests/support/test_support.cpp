@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -55,6 +56,17 @@ void bench_positional_or_exit(const std::string& argument, const std::string& us
     std::fprintf(stderr, "unknown option %s\n%s\n", argument.c_str(), usage.c_str());
     std::exit(2);
   }
+}
+
+double bench_number_or_exit(const std::string& name, const std::string& text, bool integer) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  const bool whole = !text.empty() && end == text.c_str() + text.size();
+  if (!whole || !std::isfinite(v) || (integer && v != std::floor(v))) {
+    std::fprintf(stderr, "%s: not %s: '%s'\n", name.c_str(), integer ? "an integer" : "a number", text.c_str());
+    std::exit(2);
+  }
+  return v;
 }
 
 std::vector<std::string> shared_tet_meshes() {

@@ -41,6 +41,14 @@ TetMesh random_tet(unsigned seed);
 /// prints `usage` and exits 0, another one starting with "-" names itself and exits 2; a
 /// positional argument returns.
 void bench_positional_or_exit(const std::string& argument, const std::string& usage);
+/// Benchmarks' numeric arguments: `text` as a finite number (an integer when `integer`), or
+/// "NAME: not a number: 'TEXT'" on stderr and exit code 2 (std::stod would abort instead).
+double bench_number_or_exit(const std::string& name, const std::string& text, bool integer = false);
+/// The value of option argv[i] (argv[i + 1], i advanced past it) by bench_number_or_exit.
+inline double bench_option_value(char** argv, int& i, bool integer = false) {
+  const std::string name = argv[i];
+  return bench_number_or_exit(name, argv[++i], integer);
+}
 
 /// Run a shell command, return its exit code; stdout/stderr captured to `output` if given.
 int run_command(const std::string& command, std::string* output = nullptr);
