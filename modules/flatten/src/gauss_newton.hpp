@@ -15,8 +15,10 @@
 namespace dihedra::flatten::detail {
 
 /// Above this many flops per factorization (CHOLMOD's estimate after the analysis) the steps
-/// are solved by conjugate gradients instead: with the reference BLAS a factorization runs at
-/// about 1 GFlop/s, and 3-D fill grows faster than the mesh (SOLVER.md).
+/// are solved by conjugate gradients instead: 3-D fill grows faster than the mesh (SOLVER.md),
+/// and a phase refactors at nearly every step. With OpenBLAS (scripts/setup.sh installs it) a
+/// factorization runs at about 21 GFlop/s, yet the polycube of a 37k-tet TetGen sphere (15 GFlop,
+/// 0.7 s each) took 73 s with 103 factorizations against 50 s by Jacobi-CG, so the limit stays.
 inline constexpr double kDirectFlopLimit = 3e9;
 
 struct GaussNewtonSettings {
