@@ -520,7 +520,6 @@ private:
       case Kind::BNDS:
         f.theta_bound = get_f64(p);
         raise(check_theta_bound(*f.theta_bound), at, tag);
-
         break;
       case Kind::FIXV:
         for (std::uint64_t r = 0, off = 0; off < b.size(); ++r, off += kFixedVertexRecord) {

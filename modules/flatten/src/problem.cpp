@@ -76,10 +76,9 @@ Problem::Problem(const format::AngleField& field, double theta_bound, double max
   if (!(theta_bound_ < std::numbers::pi / 2))
     throw InvalidInput(fmt::format("flatten: theta_b must be in [0, pi/2) (got {})", theta_bound_));
   prescriptions_.theta_bound = theta_bound_;
-  // The upper bound likewise: pi - theta_b unless the field or the option lowers it.
+  // The upper bound likewise: pi - theta_b unless the field or the option lowers it (the
+  // ConstraintSet below checks its range).
   prescriptions_.max_angle = max_angle >= 0 ? max_angle : field.max_angle.value_or(0.0);
-  if (prescriptions_.max_angle > 0 && !(prescriptions_.max_angle > std::numbers::pi / 2 && prescriptions_.max_angle <= std::numbers::pi))
-    throw InvalidInput(fmt::format("flatten: the max angle must be in (pi/2, pi] (got {})", prescriptions_.max_angle));
   for (const auto& [edge, value] : prescriptions_.edge_sums)
     if (!topology_.edge_on_boundary[edge] && std::abs(value - 2 * std::numbers::pi) > 1e-12)
       singular_interior_edge_ = true;

@@ -51,8 +51,8 @@ struct Prescriptions {
   /// pi - the largest angle allowed: the margin of the upper bound rows.
   [[nodiscard]] double upper_margin() const { return max_angle > 0 ? std::numbers::pi - max_angle : theta_bound; }
   /// Tets whose bounds are lowered: theta >= low and theta <= pi - high, with low in
-  /// [0, theta_bound] and high in [0, upper_margin()]. Flattening lowers them where the fixed geometry leaves the
-  /// tet no room for its bounds (flatten::Options::relax_bounds); the rows stay the same.
+  /// [0, theta_bound] and high in [0, upper_margin()]. Flattening lowers them where the fixed
+  /// geometry leaves the tet no room for its bounds (flatten::Options::relax_bounds); the rows stay the same.
   std::vector<TetBound> tet_bounds;
 };
 

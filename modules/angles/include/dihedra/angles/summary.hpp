@@ -22,7 +22,7 @@ struct FieldSummary {
   Violations violations;                     ///< of every constraint the field implies
   int n_edge_sums = 0, n_corner_angles = 0, n_fixed_vertices = 0, n_face_labels = 0;
   std::optional<double> theta_bound;
-  std::optional<double> max_angle_bound;     ///< BNDS's upper bound, when it has one
+  std::optional<double> max_angle_bound;     ///< the field's upper bound (chunk amax), when it has one
 };
 
 /// Summarize a field: topology, angle range, constraint residuals (with the prescriptions it

@@ -12,7 +12,7 @@ struct OptimizeReport {
   int n_fixed_tet_corners = 0;  ///< corners of their faces prescribed beside the boundary corners
   int n_wound_edges = 0;        ///< edges whose prescribed sum adds whole turns (see below)
   double theta_bound = 0;  ///< the theta_b written to the field (BNDS)
-  double max_angle = 0;    ///< the largest angle the field allows (BNDS's upper bound, else pi - theta_b)
+  double max_angle = 0;    ///< the largest angle the field allows (chunk amax, else pi - theta_b)
 };
 
 /// Prepare `field` (which must carry source positions) for optimization:

@@ -56,7 +56,7 @@ struct Options {
   /// Angle bound theta_b of Eq. (5). < 0: the field's BNDS value, else 0.1 rad (Table 2);
   /// 0 disables the bound inequalities.
   double theta_bound = -1;
-  /// Largest angle allowed (radians). < 0: the field's BNDS upper bound, else pi - theta_b;
+  /// Largest angle allowed (radians). < 0: the field's amax chunk, else pi - theta_b;
   /// 0: pi - theta_b. Mesh optimization meets Table 1 with theta_b 0.3 and 2.54 (145.6 deg).
   double max_angle = -1;
   /// Stop when every constraint holds to this (|c| for equalities, max(0, -d) for inequalities);
