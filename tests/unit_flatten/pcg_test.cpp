@@ -70,3 +70,34 @@ TEST_CASE("flatten linear algebra: PCG and Cholesky agree") {
   bad.coeffRef(0, 0) = -1;
   CHECK_FALSE(chol.factorize(bad));
 }
+
+TEST_CASE("flatten linear algebra: block Jacobi inverts the 3x3 diagonal blocks") {
+  const int n = 90;
+  const UpperMatrix U = random_spd(n, 3);
+  SymmetricRows rows;
+  rows.build(U);
+  rows.update(U);
+  const Eigen::VectorXd shift = Eigen::VectorXd::LinSpaced(n, 0.1, 1);
+  const UpperMatrix full = U.selfadjointView<Eigen::Upper>();
+  const Eigen::MatrixXd A = Eigen::MatrixXd(full) + Eigen::MatrixXd(shift.asDiagonal());
+  const std::vector<Eigen::Matrix3d> inverse = rows.inverse_diagonal_blocks(shift);
+  REQUIRE(inverse.size() == static_cast<std::size_t>(n / 3));
+  for (int b = 0; b < n / 3; ++b) {
+    const Eigen::Matrix3d block = A.block<3, 3>(3 * b, 3 * b);
+    CHECK((inverse[static_cast<std::size_t>(b)] * block - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+  }
+  // On a block-diagonal matrix the preconditioner is the exact inverse: one CG step.
+  std::vector<Eigen::Triplet<double>> t;
+  for (int b = 0; b < n / 3; ++b)
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) t.emplace_back(3 * b + i, 3 * b + j, i == j ? 2.0 + b : 0.5);
+  UpperMatrix D(n, n);
+  D.setFromTriplets(t.begin(), t.end());
+  SymmetricRows blocks;
+  blocks.build(D);
+  blocks.update(D);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n), b = Eigen::VectorXd::LinSpaced(n, 1, 2);
+  Eigen::VectorXd x;
+  CHECK(pcg(blocks, zero, b, x, 1e-12, 10, block_jacobi3(blocks, zero)).iterations == 1);
+  CHECK(pcg(blocks, zero, b, x, 1e-12, 10).iterations > 1);  // plain Jacobi does not invert it
+}

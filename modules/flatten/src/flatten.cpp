@@ -132,7 +132,8 @@ Outcome run_lbfgs(Problem& problem, DihedralAngles& theta, const Options& o, Rec
     out.phases = phase;
     energy.set_target(theta);  // phase 1: the input; later: the previous solution (Sec. 3)
     Eigen::VectorXd x = detail::as_vector(theta);
-    rec.record(phase, 0, energy.value(theta), theta, energy.violations());
+    const double start_energy = energy.value(theta);  // before violations(): it sets them
+    rec.record(phase, 0, start_energy, theta, energy.violations());
     const double start_violation = detail::max_violation(energy.violations());
     if (start_violation < o.tolerance) {  // already feasible
       out.converged = true;
@@ -316,7 +317,8 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
   for (int phase = 1; phase <= o.max_phases; ++phase) {
     out.phases = phase;
     gn.set_alpha(problem.alpha() * std::max(kMinLaterAlpha, std::pow(kLaterPhaseAlpha, phase - 1)));
-    rec.record(phase, 0, gn.energy(z, target), gn.theta(), gn.violations());
+    const double start_energy = gn.energy(z, target);  // before violations(): it sets them
+    rec.record(phase, 0, start_energy, gn.theta(), gn.violations());
     double last_violation = detail::max_violation(gn.violations());
     const double start_violation = last_violation;
     const auto monitor = [&](int iteration, double E) {

@@ -255,7 +255,11 @@ bool GaussNewton::solve_step(double lambda, Eigen::VectorXd& step) {
   }
   // Inexact Gauss-Newton (truncated CG): a relative residual of 1e-2 keeps ~90% of the model
   // decrease at a small fraction of the cost of an exact solve.
-  const PcgResult r = pcg(rows_, shift_, -g_, step, 1e-2, 2000);
+  // A vertex's x, y and z are coupled in every row of its tets: the inverse 3x3 blocks
+  // precondition far better than the diagonal (polycube of a 37k-tet TetGen sphere: 30k CG
+  // iterations in phase 1 against 57k by Jacobi: 30.6 s against 44.1 s, run one after the other).
+  const Preconditioner precondition = space_.group_size() == 3 ? block_jacobi3(rows_, shift_) : Preconditioner{};
+  const PcgResult r = pcg(rows_, shift_, -g_, step, 1e-2, 2000, precondition);
   last_cg_iterations_ = r.iterations;
   cg_iterations_ += r.iterations;
   hold_pinned();
@@ -294,9 +298,11 @@ PhaseOutcome GaussNewton::run_phase(Eigen::VectorXd& z, const DihedralAngles& ta
       // Full step first, then a short backtracking; every trial must stay in the domain
       // (positions: every tet positive, so the map stays locally injective, Sec. 2).
       double a = 1;
+      bool only_domain = true;  // every shorter trial was forced by leaving the domain
       for (int tries = 0; tries < 4; ++tries, a *= 0.5) {
         E_new = energy(z + a * step, target, false);
         if (E_new <= E + 1e-4 * a * slope) { accepted = true; break; }
+        only_domain = only_domain && std::isinf(E_new);
       }
       if (!accepted) { lambda *= nu; nu *= 2; continue; }
       const double predicted = -(a * slope + a * a * curvature);
@@ -304,9 +310,14 @@ PhaseOutcome GaussNewton::run_phase(Eigen::VectorXd& z, const DihedralAngles& ta
       if (a == 1) {
         lambda *= std::max(1.0 / 3, 1 - std::pow(2 * rho - 1, 3));
         nu = 2;
-      } else {
+      } else if (!only_domain) {
         lambda *= 2;  // the model was too optimistic
       }
+      // A step shortened only because a tet would have inverted says nothing against the
+      // model, so lambda stays: the domain acts as the trust region. Doubling it there (as
+      // for a poor model) kept lambda 100x too high through phase 1 of the polycube of a
+      // 37k-tet TetGen sphere, every other step cut to 1/2 by an inverting tet while the model
+      // predicted E to 1% (80 steps to E 3.8e-3 instead of 50).
       lambda = std::max(lambda, 1e-12);
       z += a * step;
     }

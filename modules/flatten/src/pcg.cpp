@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "pcg.hpp"
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 
 namespace dihedra::flatten::detail {
@@ -62,6 +64,32 @@ Eigen::VectorXd SymmetricRows::diagonal() const {
     for (int k = outer_[i]; k < outer_[i + 1]; ++k)
       if (inner_[k] == i) d[i] = values_[k];
   return d;
+}
+
+std::vector<Eigen::Matrix3d> SymmetricRows::inverse_diagonal_blocks(const Eigen::VectorXd& shift) const {
+  const int n_blocks = size() / 3;
+  std::vector<Eigen::Matrix3d> inverse(static_cast<std::size_t>(n_blocks));
+  for (int b = 0; b < n_blocks; ++b) {
+    Eigen::Matrix3d B = shift.segment<3>(3 * b).asDiagonal();
+    for (int r = 0; r < 3; ++r)
+      for (int k = outer_[3 * b + r]; k < outer_[3 * b + r + 1]; ++k)
+        if (inner_[k] >= 3 * b && inner_[k] < 3 * b + 3) B(r, inner_[k] - 3 * b) += values_[k];
+    const Eigen::LLT<Eigen::Matrix3d> llt(B);
+    // Not positive definite (numerically): its diagonal alone, as Jacobi would.
+    inverse[static_cast<std::size_t>(b)] = llt.info() == Eigen::Success ? Eigen::Matrix3d(llt.solve(Eigen::Matrix3d::Identity()))
+                                                                        : Eigen::Matrix3d(B.diagonal().cwiseInverse().asDiagonal());
+  }
+  return inverse;
+}
+
+Preconditioner block_jacobi3(const SymmetricRows& M, const Eigen::VectorXd& shift) {
+  return [inverse = M.inverse_diagonal_blocks(shift)](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+    z.resize(r.size());
+    for (std::size_t b = 0; b < inverse.size(); ++b) {
+      const auto i = 3 * static_cast<Eigen::Index>(b);
+      z.segment<3>(i) = inverse[b] * r.segment<3>(i);
+    }
+  };
 }
 
 PcgResult pcg(const SymmetricRows& M, const Eigen::VectorXd& shift, const Eigen::VectorXd& b, Eigen::VectorXd& x,

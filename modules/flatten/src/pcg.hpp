@@ -22,6 +22,9 @@ public:
   void multiply(const Eigen::VectorXd& x, const Eigen::VectorXd& shift, Eigen::VectorXd& y) const;
   int size() const { return static_cast<int>(outer_.size()) - 1; }
   Eigen::VectorXd diagonal() const;
+  /// The inverses of the 3x3 diagonal blocks of M + diag(shift), block b on unknowns 3b..3b+2
+  /// (size() a multiple of 3).
+  std::vector<Eigen::Matrix3d> inverse_diagonal_blocks(const Eigen::VectorXd& shift) const;
 private:
   std::vector<int> outer_, inner_, from_upper_;  // from_upper_[k]: upper entry of full entry k
   std::vector<double> values_;
@@ -37,6 +40,10 @@ using Preconditioner = std::function<void(const Eigen::VectorXd& r, Eigen::Vecto
 
 /// Solve (M + diag(shift)) x = b from x = 0 by preconditioned conjugate gradients until
 /// |r| <= tolerance |b| or max_iterations; `precondition` empty = Jacobi.
+/// Block Jacobi on groups of 3 unknowns (a vertex's x, y, z): z_b = B_b^-1 r_b with B_b the
+/// 3x3 diagonal blocks of M + diag(shift).
+Preconditioner block_jacobi3(const SymmetricRows& M, const Eigen::VectorXd& shift);
+
 PcgResult pcg(const SymmetricRows& M, const Eigen::VectorXd& shift, const Eigen::VectorXd& b, Eigen::VectorXd& x,
               double tolerance, int max_iterations, const Preconditioner& precondition = {});
 

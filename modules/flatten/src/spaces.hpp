@@ -28,6 +28,8 @@ public:
   virtual bool evaluate(const Eigen::VectorXd& z, DihedralAngles& theta, std::vector<double>* jacobians) const = 0;
   /// Can this row be violated on the space? (Rows that hold identically are dropped.)
   virtual bool keeps(const RowInfo& row) const = 0;
+  /// Unknowns come in consecutive groups of this size (a vertex's x, y, z: 3).
+  virtual int group_size() const { return 1; }
   virtual const Eigen::VectorXd& start() const = 0;
   /// Per unknown: held at its start value (Gauss-Newton steps are zero there); empty when none.
   const std::vector<char>& pinned() const { return pinned_; }
@@ -49,6 +51,7 @@ public:
   std::string name() const override { return "positions"; }
   int n_unknowns() const override { return static_cast<int>(start_.size()); }
   int unknowns_per_tet() const override { return 12; }
+  int group_size() const override { return 3; }
   void tet_unknowns(int t, int* out) const override;
   bool evaluate(const Eigen::VectorXd& z, DihedralAngles& theta, std::vector<double>* jacobians) const override;
   bool keeps(const RowInfo& row) const override;
