@@ -78,7 +78,7 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   r.t_edit = since(t);
   r.genus = prep.genus;
   r.patches = prep.n_patches;
-  r.invalid_patches = prep.n_invalid_patches;
+  r.invalid_patches = prep.n_invalid_patches + prep.n_height_conflicts;  // "(bad)": turning number or heights
   r.tets = static_cast<int>(field.tets.rows());
   if (g_edit_only) {
     std::snprintf(r.error, sizeof r.error, "edit only: %d unresolved, %d relabelled, %d vertices added", prep.n_unresolved,

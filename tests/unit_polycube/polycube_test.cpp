@@ -14,7 +14,9 @@
 #include <dihedra/core/local_edges.hpp>
 #include <dihedra/flatten/flatten.hpp>
 #include <dihedra/format/mesh_io.hpp>
+#include <dihedra/format/polycube_labels.hpp>
 #include <dihedra/reconstruct/reconstruct.hpp>
+#include "polycube_checks.hpp"  // modules/apps/src
 #ifdef DIHEDRA_WITH_TETGEN
 #include <dihedra/angles/tetrahedralize.hpp>
 #endif
@@ -23,7 +25,9 @@
 #include <doctest/doctest.h>
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
@@ -61,6 +65,8 @@ void check_cube(const Outcome& o, const char* name) {
   INFO(name << ": tets " << o.n_tets << ", patches " << o.prep.n_patches << ", inverted " << o.inverted
             << ", normal deviation max " << o.deviation.max_deg << " mean " << o.deviation.mean_deg
             << " deg, flat vs reconstructed " << o.max_angle_diff_deg << " deg");
+  CHECK(o.prep.n_invalid_patches == 0);
+  CHECK(o.prep.n_height_conflicts == 0);
   CHECK(o.converged);
   CHECK(o.inverted == 0);
   CHECK(o.deviation.n_faces >= o.prep.n_boundary_faces);  // every boundary face (splits add some)
@@ -507,4 +513,45 @@ TEST_CASE("polycube .flags of ../shared/data: S1 (genus 3), every boundary facet
     close += n.normalized().dot(format::axis_of_label(l.label)) > std::sqrt(0.5);
   }
   CHECK(close > static_cast<int>(labels.size()) * 99 / 100);
+}
+
+// The realizability checks on hand-made patch boundaries: a cube's six patches, each walked
+// counterclockwise seen from outside (patch on the left), every edge convex.
+namespace {
+std::vector<apps::detail::PatchBoundary> cube_boundaries() {
+  std::vector<apps::detail::PatchBoundary> out(6);
+  for (int p = 0; p < 6; ++p) {
+    const Eigen::Vector3d np = format::axis_of_label(p);
+    // A frame (u, v) of p's plane with u x v = np: neighbours in counterclockwise order.
+    const Eigen::Vector3d u = format::axis_of_label(2 * ((p / 2 + 1) % 3)), v = np.cross(u);
+    std::vector<std::pair<double, int>> around;
+    for (int q = 0; q < 6; ++q)
+      if (q / 2 != p / 2) {
+        const Eigen::Vector3d nq = format::axis_of_label(q);
+        around.push_back({std::atan2(nq.dot(v), nq.dot(u)), q});
+      }
+    std::sort(around.begin(), around.end());
+    std::vector<apps::detail::Side> loop;
+    for (const auto& [angle, q] : around) loop.push_back({q, np.cross(format::axis_of_label(q))});  // convex: n_p x n_q
+    out[p].loops.push_back(loop);
+  }
+  return out;
+}
+} // namespace
+
+TEST_CASE("polycube realizability: a cube's patches pass; a face whose four edges are all concave fails globally only") {
+  const std::vector<int> labels{0, 1, 2, 3, 4, 5};
+  auto cube = cube_boundaries();
+  for (const char bad : apps::detail::bad_turning(labels, cube)) CHECK(bad == 0);
+  CHECK(apps::detail::height_conflicts(labels, cube) == 0);
+  // The top (+Z) with every edge concave: the walk turns the same way, so no patch fails alone,
+  // but its sides now order the X and Y planes against the other faces (h(+X) < h(-X)).
+  for (auto& side : cube[4].loops[0]) side.tangent = -side.tangent;
+  for (const char bad : apps::detail::bad_turning(labels, cube)) CHECK(bad == 0);
+  CHECK(apps::detail::height_conflicts(labels, cube) > 0);
+  // A side whose two ends lie on one plane has length 0: the top walked +X, +Y, +X, -Y.
+  cube = cube_boundaries();
+  auto& top = cube[4].loops[0];
+  top = {top[0], top[1], top[0], top[3]};
+  CHECK(apps::detail::height_conflicts(labels, cube) > 0);
 }

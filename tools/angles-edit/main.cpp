@@ -75,6 +75,9 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   cli::note("polycube: boundary edges {} flat (pi), {} convex (pi/2), {} concave (3pi/2); theta_b {:.4f} rad", r.n_flat_edges,
             r.n_convex_edges, r.n_concave_edges, r.theta_bound);
   if (r.n_invalid_patches) cli::warn("polycube: {} patches cannot be axis-aligned polygons (turning number): flattening will not meet every constraint", r.n_invalid_patches);
+  if (r.n_height_conflicts)
+    cli::warn("polycube: {} patches have plane heights that no polycube orders (their sides order the heights in a cycle): flattening will not meet every constraint",
+              r.n_height_conflicts);
   if (r.n_unresolved) cli::warn("polycube: {} tets or faces are forced to degenerate and no split fixes them (edit the labels)", r.n_unresolved);
   const std::string injectivity = r.injectivity_guaranteed ? "guaranteed when flattening converges"
       : fmt::format("not guaranteed (genus {} boundary: reconstruction absorbs the errors, Sec. 6)", r.genus);
@@ -92,6 +95,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("labels.tries", r.n_label_tries);
   st.set("labels.patches", r.n_patches);
   st.set("labels.invalid_patches", r.n_invalid_patches);
+  st.set("labels.height_conflicts", r.n_height_conflicts);
   st.set("splits.flat_tet", r.n_split_flat_tet);
   st.set("splits.line_face", r.n_split_line_face);
   st.set("splits.corner_edge", r.n_split_corner_edge);

@@ -2,6 +2,9 @@
 // Polycube set-up (Sec. 5.1): labels, their cleanup, the combinatorial corrections (edge splits)
 // and the geometric constraints (boundary edge sums).
 #include <dihedra/apps/polycube.hpp>
+
+#include "polycube_checks.hpp"
+
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/angles/topology.hpp>
 #include <dihedra/core/errors.hpp>
@@ -201,56 +204,45 @@ std::map<Key2, double> pair_turns(const Surface& s, const Positions& V, const st
   return turn;
 }
 
-// Patches whose boundary loops cannot be axis-aligned polygons: walking a loop (patch on the
-// left), each change of neighbour patch is a corner turning left or right by 90 degrees
-// (from the labels and the convexity of the two edges); a loop must turn by +-360 degrees in
-// all (Sigma over the loops of (left - right) = 4 (2 - loops) for a planar patch), and two
-// consecutive neighbours must not be parallel. Returns a flag per patch.
-std::vector<char> bad_turning(const Surface& s, const std::vector<int>& lab, const Patches& P,
-                              const std::map<Key2, double>& turn) {
+// The boundary loops of every patch, as sides in walking order.
+std::vector<detail::PatchBoundary> patch_boundaries(const Surface& s, const std::vector<int>& lab, const Patches& P,
+                                            const std::map<Key2, double>& turn) {
   const int nf = static_cast<int>(lab.size());
-  std::vector<char> bad(P.count(), 0);
+  std::vector<detail::PatchBoundary> out(P.count());
   // Boundary half-edges of each patch: (face, k) with the face across in another patch.
   std::vector<std::vector<std::pair<int, int>>> half(P.count());
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k)
       if (P.of_face[s.adj[f][k]] != P.of_face[f]) half[P.of_face[f]].push_back({f, k});
-  std::vector<int> loops(P.count(), 0), sum(P.count(), 0);
   for (int p = 0; p < P.count(); ++p) {
-    if (half[p].empty()) continue;
     std::unordered_map<int, std::vector<int>> from;  // start vertex -> indices into half[p]
     for (int i = 0; i < static_cast<int>(half[p].size()); ++i) from[s.F(half[p][i].first, half[p][i].second)].push_back(i);
     std::vector<char> used(half[p].size(), 0);
     const Eigen::Vector3d np = format::axis_of_label(P.label[p]);
-    const auto tangent = [&](int i) {
-      const auto [f, k] = half[p][i];
-      const int q = P.of_face[s.adj[f][k]];
-      const Eigen::Vector3d t = np.cross(format::axis_of_label(P.label[q]));
-      return turn.at(key2(p, q)) >= 0 ? t : Eigen::Vector3d(-t);
-    };
+    const auto neighbour = [&](int i) { return P.of_face[s.adj[half[p][i].first][half[p][i].second]]; };
     for (int i0 = 0; i0 < static_cast<int>(half[p].size()); ++i0) {
       if (used[i0]) continue;
-      ++loops[p];
-      int i = i0;
-      while (!used[i]) {
+      std::vector<detail::Side> loop;
+      for (int i = i0; !used[i];) {
         used[i] = 1;
-        const auto [f, k] = half[p][i];
-        const int end = s.F(f, (k + 1) % 3);
-        int next = -1;
-        for (const int j : from[end])
-          if (!used[j] || j == i0) { next = j; break; }
-        if (next < 0) { bad[p] = 1; break; }
-        const int q1 = P.of_face[s.adj[f][k]], q2 = P.of_face[s.adj[half[p][next].first][half[p][next].second]];
-        if (q1 != q2) {
-          if (axis_of(P.label[q1]) == axis_of(P.label[q2])) bad[p] = 1;
-          else sum[p] += tangent(i).cross(tangent(next)).dot(np) > 0 ? 1 : -1;
+        const int q = neighbour(i);
+        if (loop.empty() || loop.back().neighbour != q) {
+          const Eigen::Vector3d t = np.cross(format::axis_of_label(P.label[q]));
+          loop.push_back({q, turn.at(key2(p, q)) >= 0 ? t : Eigen::Vector3d(-t)});
         }
+        const auto [f, k] = half[p][i];
+        int next = -1;
+        for (const int j : from[s.F(f, (k + 1) % 3)])
+          if (!used[j] || j == i0) { next = j; break; }
+        if (next < 0) { out[p].broken = true; break; }
         i = next;
       }
+      // The walk may have started inside a side: its two ends are one side.
+      if (loop.size() > 1 && loop.front().neighbour == loop.back().neighbour) loop.pop_back();
+      out[p].loops.push_back(std::move(loop));
     }
-    if (sum[p] != 4 * (2 - loops[p])) bad[p] = 1;
   }
-  return bad;
+  return out;
 }
 
 // Smoothing of the nearest-axis labels before the cleanup (automatic labels only; the paper
@@ -350,7 +342,7 @@ int cleanup(const Surface& s, const Positions& V, std::vector<int>& lab, const P
       std::sort(n.begin(), n.end());
       n.erase(std::unique(n.begin(), n.end()), n.end());
     }
-    const auto turning = bad_turning(s, lab, P, pair_turns(s, V, lab, P));
+    const auto turning = detail::bad_turning(P.label, patch_boundaries(s, lab, P, pair_turns(s, V, lab, P)));
     std::vector<int> bad;
     for (int q = 0; q < P.count(); ++q)
       if (P.size[q] < min_size || touches_opposite[q] || nb[q].size() < 4 || turning[q]) bad.push_back(q);
@@ -584,12 +576,14 @@ int longest_free_edge(const Splitter& sp, const std::vector<int>& verts, const s
 }
 
 // Defects of a labelling that no polycube realizes: patches whose boundary cannot be an
-// axis-aligned polygon (turning number, parallel consecutive sides), patches with fewer than
-// four neighbours, and fewer than six patches in all (a genus-0 polycube has at least a cube's).
+// axis-aligned polygon (turning number, parallel consecutive sides), patches whose heights no
+// order admits (height_conflicts), patches with fewer than four neighbours, and fewer than six
+// patches in all (a genus-0 polycube has at least a cube's).
 int labelling_defects(const Surface& s, const Positions& V, const std::vector<int>& lab) {
   const Patches P = find_patches(s, lab);
-  const auto turning = bad_turning(s, lab, P, pair_turns(s, V, lab, P));
-  int defects = static_cast<int>(std::count(turning.begin(), turning.end(), 1));
+  const auto boundaries = patch_boundaries(s, lab, P, pair_turns(s, V, lab, P));
+  const auto turning = detail::bad_turning(P.label, boundaries);
+  int defects = static_cast<int>(std::count(turning.begin(), turning.end(), 1)) + detail::height_conflicts(P.label, boundaries);
   std::vector<std::vector<int>> nb(P.count());
   for (int f = 0; f < static_cast<int>(lab.size()); ++f)
     for (const int g : s.adj[f])
@@ -811,8 +805,10 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   }
   report.n_patches = P.count();
   {
-    const auto turning = bad_turning(s, lab, P, pair_turns(s, sp.positions(), lab, P));
+    const auto boundaries = patch_boundaries(s, lab, P, pair_turns(s, sp.positions(), lab, P));
+    const auto turning = detail::bad_turning(P.label, boundaries);
     report.n_invalid_patches = static_cast<int>(std::count(turning.begin(), turning.end(), 1));
+    report.n_height_conflicts = detail::height_conflicts(P.label, boundaries);
   }
   report.n_vertices_added = static_cast<int>(sp.V.size()) - n_vertices;
   report.n_tets_added = static_cast<int>(sp.T.size()) - static_cast<int>(field.tets.rows());

@@ -49,6 +49,10 @@ struct PolycubeReport {
   /// Patches whose boundary cannot be an axis-aligned polygon (turning number, parallel
   /// consecutive neighbours): flattening cannot meet their constraints. 0 for a valid labelling.
   int n_invalid_patches = 0;
+  /// Patches whose plane heights no order admits (a global check: walking each patch boundary,
+  /// every side orders the heights of the planes at its two ends; the orders form a cycle).
+  /// Flattening cannot meet their constraints either. 0 for a realizable labelling.
+  int n_height_conflicts = 0;
   int n_flat_edges = 0, n_convex_edges = 0, n_concave_edges = 0;
   /// Combinatorial corrections (Sec. 5.1): edges split because a tet had all four vertices on
   /// one patch (e.g. two boundary faces in one patch), because a triangle had its three vertices

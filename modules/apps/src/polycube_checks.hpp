@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Realizability checks of a polycube labelling on its patches' boundary polygons (Sec. 5.1
+// takes labels as given; a labelling that fails these has no polycube, so flattening cannot
+// meet its constraints). Private to dihedra::apps; tested in tests/unit_polycube.
+#pragma once
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace dihedra::apps::detail {
+
+// One side of a patch's boundary loop: a run of boundary edges along one neighbour patch,
+// and the direction the loop walks it (patch on the left), from the labels and the convexity
+// of the two patches (polycube.cpp: pair_turns). On a polycube it is a segment of the line where the
+// patch's plane meets the neighbour's.
+struct Side {
+  int neighbour = -1;
+  Eigen::Vector3d tangent;
+};
+struct PatchBoundary {
+  std::vector<std::vector<Side>> loops;
+  bool broken = false;  ///< a loop does not close (a pinched patch)
+};
+
+/// `label`: per patch, its axis label (0..5: +X -X +Y -Y +Z -Z); `boundaries`: per patch.
+/// Per patch: 1 when its boundary cannot be an axis-aligned polygon (turning number, parallel
+/// consecutive sides, a loop that does not close).
+std::vector<char> bad_turning(const std::vector<int>& label, const std::vector<PatchBoundary>& boundaries);
+
+/// The patches whose plane heights no order admits (see polycube_checks.cpp).
+int height_conflicts(const std::vector<int>& label, const std::vector<PatchBoundary>& boundaries);
+
+} // namespace dihedra::apps::detail
