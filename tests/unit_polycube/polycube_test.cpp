@@ -30,6 +30,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <map>
+#include <numeric>
 #include <numbers>
 #include <set>
 
@@ -555,3 +558,59 @@ TEST_CASE("polycube realizability: a cube's patches pass; a face whose four edge
   top = {top[0], top[1], top[0], top[3]};
   CHECK(apps::detail::height_conflicts(labels, cube) > 0);
 }
+
+namespace {
+/// Interior edges of `f` whose two ends lie on one patch (edge-connected, equally labelled
+/// boundary triangles): such an edge would lie in the patch's plane.
+int patch_chords(const format::AngleField& f) {
+  const int n = static_cast<int>(f.face_labels.size());
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  std::iota(parent.begin(), parent.end(), 0);
+  const std::function<int(int)> root = [&](int i) { return parent[i] == i ? i : parent[i] = root(parent[i]); };
+  std::map<std::pair<int, int>, std::vector<int>> faces_of_edge;
+  for (int i = 0; i < n; ++i) {
+    const auto& l = f.face_labels[static_cast<std::size_t>(i)];
+    for (const auto& [a, b] : {std::pair{l.a, l.b}, std::pair{l.b, l.c}, std::pair{l.c, l.a}})
+      faces_of_edge[{std::min(a, b), std::max(a, b)}].push_back(i);
+  }
+  for (const auto& [edge, faces] : faces_of_edge)
+    for (const int g : faces)
+      if (f.face_labels[static_cast<std::size_t>(g)].label == f.face_labels[static_cast<std::size_t>(faces[0])].label)
+        parent[root(g)] = root(faces[0]);
+  std::map<int, std::set<int>> patches_at;
+  for (int i = 0; i < n; ++i) {
+    const auto& l = f.face_labels[static_cast<std::size_t>(i)];
+    for (const int v : {l.a, l.b, l.c}) patches_at[v].insert(root(i));
+  }
+  std::set<std::pair<int, int>> interior;
+  for (Eigen::Index t = 0; t < f.tets.rows(); ++t)
+    for (const auto& e : kEdgeVertices) {
+      const int a = f.tets(t, e[0]), b = f.tets(t, e[1]);
+      if (!faces_of_edge.count({std::min(a, b), std::max(a, b)})) interior.insert({std::min(a, b), std::max(a, b)});
+    }
+  int chords = 0;
+  for (const auto& [a, b] : interior) {
+    const auto ia = patches_at.find(a), ib = patches_at.find(b);
+    if (ia == patches_at.end() || ib == patches_at.end()) continue;
+    std::vector<int> common;
+    std::set_intersection(ia->second.begin(), ia->second.end(), ib->second.begin(), ib->second.end(), std::back_inserter(common));
+    chords += !common.empty();
+  }
+  return chords;
+}
+} // namespace
+
+#ifdef DIHEDRA_WITH_TETGEN
+TEST_CASE("polycube set-up: no interior edge is left with both ends on one patch (knight of ../shared/data, TetGen)") {
+  const auto shared = test::shared_data();
+  if (!shared || !std::filesystem::exists(*shared + "/surface/knight_libigl.off")) {
+    MESSAGE("skipped: DIHEDRA_SHARED_DATA or surface/knight_libigl.off is missing");
+    return;
+  }
+  format::AngleField field = angles::angle_field_of(angles::tetrahedralize(format::read_surface(*shared + "/surface/knight_libigl.off")));
+  const apps::PolycubeReport r = apps::prepare_polycube(field);
+  INFO("patch chords split: " << r.n_split_patch_chord << ", flat tets split: " << r.n_split_flat_tet);
+  CHECK(r.n_split_patch_chord > 0);  // TetGen leaves such edges on this organic surface
+  CHECK(patch_chords(field) == 0);
+}
+#endif

@@ -70,8 +70,9 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   cli::note("polycube: labels {} ({} boundary triangles, {} relabelled by the cleanup{}), {} patches", r.label_source,
             r.n_boundary_faces, r.n_relabelled,
             r.n_label_tries > 1 ? fmt::format("; {} frames and smoothing weights tried", r.n_label_tries) : "", r.n_patches);
-  cli::note("polycube: splits {} flat tet, {} face on a line, {} corner edge, {} edge sum: {} vertices, {} tets added",
-            r.n_split_flat_tet, r.n_split_line_face, r.n_split_corner_edge, r.n_split_edge_sum, r.n_vertices_added, r.n_tets_added);
+  cli::note("polycube: splits {} flat tet, {} face on a line, {} corner edge, {} patch chord, {} edge sum: {} vertices, {} tets added",
+            r.n_split_flat_tet, r.n_split_line_face, r.n_split_corner_edge, r.n_split_patch_chord, r.n_split_edge_sum,
+            r.n_vertices_added, r.n_tets_added);
   cli::note("polycube: boundary edges {} flat (pi), {} convex (pi/2), {} concave (3pi/2); theta_b {:.4f} rad", r.n_flat_edges,
             r.n_convex_edges, r.n_concave_edges, r.theta_bound);
   if (r.n_invalid_patches) cli::warn("polycube: {} patches cannot be axis-aligned polygons (turning number): flattening will not meet every constraint", r.n_invalid_patches);
@@ -99,6 +100,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("splits.flat_tet", r.n_split_flat_tet);
   st.set("splits.line_face", r.n_split_line_face);
   st.set("splits.corner_edge", r.n_split_corner_edge);
+  st.set("splits.patch_chord", r.n_split_patch_chord);
   st.set("splits.edge_sum", r.n_split_edge_sum);
   st.set("splits.unresolved", r.n_unresolved);
   st.set("vertices_added", r.n_vertices_added);

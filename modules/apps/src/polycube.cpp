@@ -762,6 +762,16 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
         ++report.n_split_corner_edge;
       }
     }
+    // (f) an interior edge with both ends on one patch: it would lie in that patch's plane,
+    //     with the solid on one side only, so its wheel cannot close to 2 pi unless its tets
+    //     flatten (the positions-space steps stall against the domain). Its midpoint is interior.
+    for (int id = 0; id < topo.n_edges(); ++id) {
+      if (topo.edge_on_boundary[id]) continue;
+      const auto [a, b] = topo.edges[id];
+      if (intersect(vp[a], vp[b]).empty()) continue;
+      todo.push_back({a, b});
+      ++report.n_split_patch_chord;
+    }
     // (d) a boundary edge sum above |T_e| (pi - 2 theta_b): split the edge opposite to it in
     //     its tet of largest angle there.
     const DihedralAngles A = angles::dihedral_angles(V, T);

@@ -60,6 +60,7 @@ struct PolycubeReport {
   /// edge with both ends at the same polycube corner, or because an edge sum needed more than
   /// |T_e| (pi - 2 theta_b).
   int n_split_flat_tet = 0, n_split_line_face = 0, n_split_corner_edge = 0, n_split_edge_sum = 0;
+  int n_split_patch_chord = 0;  ///< interior edges with both ends on one patch (they would lie in its plane)
   int n_unresolved = 0;       ///< degenerate configurations no split could fix (boundary faces)
   int n_vertices_added = 0, n_tets_added = 0;
   int genus = 0;              ///< of the boundary surface
