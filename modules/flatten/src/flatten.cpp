@@ -309,7 +309,8 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
   const auto n_pinned = std::count(space.pinned().begin(), space.pinned().end(), 1);
   notes.push_back(fmt::format("{} space: {} unknowns ({} pinned: fixed vertices), set-up {:.2f} s, factorization {:.2g} GFlop, steps by {}",
                               space.name(), space.n_unknowns(), n_pinned, rec.seconds() - t0, gn.factor_flops() / 1e9,
-                              gn.direct() ? "CHOLMOD (factor-preconditioned CG between factorizations)" : "Jacobi-preconditioned CG"));
+                              gn.direct() ? "CHOLMOD (factor-preconditioned CG between factorizations)"
+                              : space.group_size() == 3 ? "block-Jacobi-preconditioned CG" : "Jacobi-preconditioned CG"));
   detail::GaussNewtonSettings s;
   if (o.max_iterations > 0) s.max_iterations = s.extended_iterations = o.max_iterations;
   Eigen::VectorXd z = space.start();

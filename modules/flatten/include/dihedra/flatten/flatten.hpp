@@ -17,7 +17,8 @@ namespace dihedra::flatten {
 enum class Solver {
   /// Levenberg-Marquardt on reduced unknowns (see Space): sparse Cholesky (CHOLMOD, symbolic
   /// analysis once, the last factor preconditioning CG on the next system) or, for systems
-  /// too large to factor, Jacobi-preconditioned CG. Continues with lbfgs when no reduced
+  /// too large to factor, CG preconditioned by each vertex's 3x3 block (positions) or the
+  /// diagonal (lengths). Continues with lbfgs when no reduced
   /// space applies or it does not reach the tolerance.
   gauss_newton,
   /// The paper's method, kept as the reference: L-BFGS (memory 8) on the angles, diagonal
