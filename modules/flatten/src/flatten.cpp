@@ -258,8 +258,10 @@ std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const
 /// least-squares gluing of Sec. 4 is nearly one (regular angles on sphere_ipc_7k: 50 of 6851
 /// tets inverted), and a few L-BFGS iterations remove what is left. The warm-up minimizes E
 /// with Theta* the input, so it is part of phase 1, recorded as phase 0.
+/// `first_attempt` 1 skips asking the hook about `theta` as it is.
 std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, DihedralAngles& theta, const Options& o,
-                                                      Recorder& rec, std::vector<std::string>& notes, int& untangle_budget) {
+                                                      Recorder& rec, std::vector<std::string>& notes, int& untangle_budget,
+                                                      int first_attempt = 0) {
   detail::AngleEnergy energy(problem);
   AngleFunction fn(energy, problem.n_tets());
   detail::LbfgsSettings s;
@@ -267,7 +269,7 @@ std::unique_ptr<detail::PositionSpace> find_immersion(const Problem& problem, Di
   format::AngleField probe = problem.field();
   int burst = 0;
   std::string why;
-  for (int attempt = 0; attempt < o.immersion_attempts; ++attempt) {
+  for (int attempt = first_attempt; attempt < o.immersion_attempts; ++attempt) {
     if (attempt > 0) {
       burst = attempt == 1 ? 10 : 2 * burst;  // 10, 20, 40, ... iterations between attempts: a hook call costs about as much as 10 of them at 50k tets
       s.max_iterations = burst;
@@ -389,6 +391,21 @@ Report flatten(format::AngleField& field, const Options& o) {
       space = find_immersion(problem, theta, o, rec, report.notes, untangle_budget);
     if (space) outcome = run_gauss_newton(problem, *space, theta, o, rec, report.notes);
     if (outcome.phases > 0) report.solver = "gauss-newton/" + space->name();
+    // Positions whose steps stalled against the domain (tets at the wall, the model's step
+    // leaving it at any damping): angle space has no such wall, so short L-BFGS bursts from
+    // where Gauss-Newton stopped, until the gluing of their angles is an immersion, give it a
+    // fresh start (polycube of a 5k-tet TetGen sphere: phase 1 stuck at violation 1.16; then
+    // 12 more phases and 5400 L-BFGS iterations, 32 s in all; with the bursts 43 iterations,
+    // then Gauss-Newton converged in 32 steps, 12 s in all).
+    if (!outcome.converged && outcome.phases > 0 && space->name() == "positions" && o.immersion) {
+      report.notes.push_back("gauss-newton did not reach the tolerance; angle-space bursts until the gluing is an immersion again");
+      if (auto fresh = find_immersion(problem, theta, o, rec, report.notes, untangle_budget, 1)) {
+        report.solver += "+gauss-newton/positions";
+        const int before = outcome.phases;
+        outcome = run_gauss_newton(problem, *fresh, theta, o, rec, report.notes);
+        outcome.phases += before;
+      }
+    }
     if (!outcome.converged) {
       // No usable space, or it ran out of phases: the angle-space method finishes the job.
       if (outcome.phases > 0) report.notes.push_back("gauss-newton did not reach the tolerance; continuing with lbfgs");
