@@ -206,7 +206,7 @@ std::map<Key2, double> pair_turns(const Surface& s, const Positions& V, const st
 
 // The boundary loops of every patch, as sides in walking order.
 std::vector<detail::PatchBoundary> patch_boundaries(const Surface& s, const std::vector<int>& lab, const Patches& P,
-                                            const std::map<Key2, double>& turn) {
+                                                    const std::map<Key2, double>& turn) {
   const int nf = static_cast<int>(lab.size());
   std::vector<detail::PatchBoundary> out(P.count());
   // Boundary half-edges of each patch: (face, k) with the face across in another patch.
@@ -762,16 +762,6 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
         ++report.n_split_corner_edge;
       }
     }
-    // (f) an interior edge with both ends on one patch: it would lie in that patch's plane,
-    //     with the solid on one side only, so its wheel cannot close to 2 pi unless its tets
-    //     flatten (the positions-space steps stall against the domain). Its midpoint is interior.
-    for (int id = 0; id < topo.n_edges(); ++id) {
-      if (topo.edge_on_boundary[id]) continue;
-      const auto [a, b] = topo.edges[id];
-      if (intersect(vp[a], vp[b]).empty()) continue;
-      todo.push_back({a, b});
-      ++report.n_split_patch_chord;
-    }
     // (d) a boundary edge sum above |T_e| (pi - 2 theta_b): split the edge opposite to it in
     //     its tet of largest angle there.
     const DihedralAngles A = angles::dihedral_angles(V, T);
@@ -807,6 +797,16 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
       }
       todo.push_back(e);
       ++report.n_split_line_face;
+    }
+    // (f) an interior edge with both ends on one patch: it would lie in that patch's plane,
+    //     with the solid on one side only, so its wheel cannot close to 2 pi unless its tets
+    //     flatten (the positions-space steps stall against the domain). Its midpoint is interior.
+    for (int id = 0; id < topo.n_edges(); ++id) {
+      if (topo.edge_on_boundary[id]) continue;
+      const auto [a, b] = topo.edges[id];
+      if (intersect(vp[a], vp[b]).empty()) continue;
+      todo.push_back({a, b});
+      ++report.n_split_patch_chord;
     }
     report.n_unresolved = unresolved;
     if (todo.empty()) break;
