@@ -147,6 +147,43 @@ TEST_CASE("flatten: an immersion hook that never helps falls back to the angle-s
   CHECK(r.history.front().phase == 0);  // the warm-up is recorded as phase 0
 }
 
+TEST_CASE("flatten: positions-space Gauss-Newton that stops short hands over to angle-space bursts, then Gauss-Newton afresh") {
+  // One step of one phase cannot meet the bent edge sum, so the fallback must run: L-BFGS bursts
+  // (recorded as phase 0) from where Gauss-Newton stopped, the hook asked only after a burst,
+  // then a second Gauss-Newton run, then L-BFGS.
+  auto field = test::field_of(test::cube_mesh(3, 0.2, 4));
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  int edge = 0;
+  while (!topo.edge_on_boundary[edge] || topo.wheel_offsets[edge + 1] - topo.wheel_offsets[edge] < 2) ++edge;
+  field.edge_sums.push_back({topo.edges[edge][0], topo.edges[edge][1], 0.8 * std::numbers::pi});
+  const Positions source = *field.positions;
+  flatten::Options o;
+  o.max_phases = 1;
+  o.max_iterations = 1;
+  std::vector<double> asked_after;  // angle-space iterations recorded before each hook call
+  int recorded = 0;
+  o.on_progress = [&](const flatten::Progress&) { ++recorded; };
+  o.immersion = [&](const format::AngleField&) {
+    asked_after.push_back(recorded);
+    return std::optional<Positions>(source);
+  };
+  const auto r = flatten::flatten(field, o);
+  CHECK(r.solver == "gauss-newton/positions+gauss-newton/positions+lbfgs");
+  bool explained = false;
+  for (const auto& n : r.notes) explained = explained || n.find("angle-space bursts") != std::string::npos;
+  CHECK(explained);
+  REQUIRE(asked_after.size() == 1);  // the source positions are an immersion: the first answer is taken
+  // Gauss-Newton's phase (start and one step) was recorded, then a burst of 10 L-BFGS iterations.
+  CHECK(asked_after.front() >= 2 + 10);
+  int first_gn = -1, burst = -1;
+  for (std::size_t i = 0; i < r.history.size(); ++i) {
+    if (r.history[i].phase == 1 && first_gn < 0) first_gn = static_cast<int>(i);
+    if (r.history[i].phase == 0 && first_gn >= 0 && burst < 0) burst = static_cast<int>(i);
+  }
+  CHECK(first_gn == 0);
+  CHECK(burst > first_gn);
+}
+
 TEST_CASE("flatten: every accepted iteration is recorded") {
   auto field = noisy_ball(2, 3.0, true);
   int calls = 0;

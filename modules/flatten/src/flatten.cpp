@@ -53,6 +53,9 @@ constexpr double kLaterPhaseProgress = 0.5;
 /// 6 to 12 spent on 1e-4 -> 1e-7).
 constexpr double kLaterPhaseAlpha = 0.1;
 constexpr double kMinLaterAlpha = 1e-3;
+/// Gauss-Newton in positions space hands over (flatten(): angle-space bursts, then afresh) after
+/// this many phases in a row that neither halve the violation nor relax a bound.
+constexpr int kMaxIdlePhases = 3;
 
 /// Progress bookkeeping shared by both solvers.
 struct Recorder {
@@ -317,6 +320,7 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
   if (o.max_iterations > 0) s.max_iterations = s.extended_iterations = o.max_iterations;
   Eigen::VectorXd z = space.start();
   DihedralAngles target = rec.input;
+  int idle_phases = 0;
   for (int phase = 1; phase <= o.max_phases; ++phase) {
     out.phases = phase;
     gn.set_alpha(problem.alpha() * std::max(kMinLaterAlpha, std::pow(kLaterPhaseAlpha, phase - 1)));
@@ -354,9 +358,17 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
       out.converged = true;
       return out;
     }
-    const bool relaxed = relax_stalled_bounds(problem, theta, o, phase, start_violation,
-                                              detail::max_violation(gn.violations()), notes);
+    const double end_violation = detail::max_violation(gn.violations());
+    const bool relaxed = relax_stalled_bounds(problem, theta, o, phase, start_violation, end_violation, notes);
     if (result.stalled && result.iterations == 0 && !relaxed) break;
+    // Phases that neither halve the violation nor relax a bound: positions stalled against the
+    // domain, which flatten() leaves for angle-space bursts and a fresh start (polycube of a
+    // 5k-tet TetGen sphere: phases 2 to 6 each ended near 1 rad).
+    idle_phases = phase > 1 && !relaxed && end_violation > kLaterPhaseProgress * start_violation ? idle_phases + 1 : 0;
+    if (idle_phases >= kMaxIdlePhases && space.name() == "positions" && o.immersion) {
+      notes.push_back(fmt::format("phase {}: {} phases in a row neither halved the violation nor relaxed a bound", phase, idle_phases));
+      break;
+    }
     target = theta;  // Sec. 3: reset Theta* after each phase
   }
   return out;
@@ -396,7 +408,8 @@ Report flatten(format::AngleField& field, const Options& o) {
     // where Gauss-Newton stopped, until the gluing of their angles is an immersion, give it a
     // fresh start (polycube of a 5k-tet TetGen sphere: phase 1 stuck at violation 1.16; then
     // 12 more phases and 5400 L-BFGS iterations, 32 s in all; with the bursts 43 iterations,
-    // then Gauss-Newton converged in 32 steps, 12 s in all).
+    // then Gauss-Newton converged in 32 steps, 12 s in all; handing over after phase 6
+    // (kMaxIdlePhases), 9.6 s).
     if (!outcome.converged && outcome.phases > 0 && space->name() == "positions" && o.immersion) {
       report.notes.push_back("gauss-newton did not reach the tolerance; angle-space bursts until the gluing is an immersion again");
       if (auto fresh = find_immersion(problem, theta, o, rec, report.notes, untangle_budget, 1)) {
