@@ -160,7 +160,7 @@ TEST_CASE("flatten: positions-space Gauss-Newton that stops short hands over to 
   flatten::Options o;
   o.max_phases = 1;
   o.max_iterations = 1;
-  std::vector<double> asked_after;  // angle-space iterations recorded before each hook call
+  std::vector<int> asked_after;  // angle-space iterations recorded before each hook call
   int recorded = 0;
   o.on_progress = [&](const flatten::Progress&) { ++recorded; };
   o.immersion = [&](const format::AngleField&) {

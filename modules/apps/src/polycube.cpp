@@ -33,7 +33,7 @@ Key3 key3(int a, int b, int c) {
   return k;
 }
 Key2 key2(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
-int axis_of(int label) { return label / 2; }
+using detail::axis_of;
 bool opposite(int a, int b) { return a != b && axis_of(a) == axis_of(b); }
 
 // The boundary surface of T: outward triangles, their neighbours across edges, vertex fans.

@@ -9,10 +9,6 @@
 
 namespace dihedra::apps::detail {
 
-namespace {
-int axis_of(int label) { return label / 2; }
-} // namespace
-
 // Patches whose boundary loops cannot be axis-aligned polygons: each change of side is a
 // corner turning left or right by 90 degrees; a loop must turn by +-360 degrees in all
 // (Sigma over the loops of (left - right) = 4 (2 - loops) for a planar patch), and two

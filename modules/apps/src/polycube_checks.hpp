@@ -9,6 +9,9 @@
 
 namespace dihedra::apps::detail {
 
+/// The axis of a label (0..5: +X -X +Y -Y +Z -Z): 0, 1 or 2.
+inline int axis_of(int label) { return label / 2; }
+
 // One side of a patch's boundary loop: a run of boundary edges along one neighbour patch,
 // and the direction the loop walks it (patch on the left), from the labels and the convexity
 // of the two patches (polycube.cpp: pair_turns). On a polycube it is a segment of the line where the

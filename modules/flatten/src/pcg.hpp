@@ -38,12 +38,12 @@ struct PcgResult {
 /// z = P^-1 r for a symmetric positive definite P approximating the matrix.
 using Preconditioner = std::function<void(const Eigen::VectorXd& r, Eigen::VectorXd& z)>;
 
-/// Solve (M + diag(shift)) x = b from x = 0 by preconditioned conjugate gradients until
-/// |r| <= tolerance |b| or max_iterations; `precondition` empty = Jacobi.
 /// Block Jacobi on groups of 3 unknowns (a vertex's x, y, z): z_b = B_b^-1 r_b with B_b the
 /// 3x3 diagonal blocks of M + diag(shift).
 Preconditioner block_jacobi3(const SymmetricRows& M, const Eigen::VectorXd& shift);
 
+/// Solve (M + diag(shift)) x = b from x = 0 by preconditioned conjugate gradients until
+/// |r| <= tolerance |b| or max_iterations; `precondition` empty = Jacobi.
 PcgResult pcg(const SymmetricRows& M, const Eigen::VectorXd& shift, const Eigen::VectorXd& b, Eigen::VectorXd& x,
               double tolerance, int max_iterations, const Preconditioner& precondition = {});
 
