@@ -4,7 +4,8 @@
 // sphere at several sizes, through mesh2angles (TetGen) | angles-edit polycube | angles-flatten |
 // angles2mesh in process. One table row per surface: tets (after the splits), patches, seconds
 // per stage, inverted tets, max / mean deviation of the boundary normals from their axes,
-// max |flattened - reconstructed| angle. Each run is a child process stopped after --timeout
+// max |flattened - reconstructed| angle, what the speed costs (rms change of the angles by
+// flattening, smallest and largest dihedral angle of the result). Each run is a child process stopped after --timeout
 // seconds. The sphere rows end with the log-log slope of total time against tets.
 // --match S (repeatable) keeps the surfaces whose name contains S; --edit-only stops after
 // angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces).
@@ -28,6 +29,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <numbers>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -43,6 +45,9 @@ struct Row {
   double cpu = 0;  ///< user + system CPU seconds of the whole run (less sensitive to the machine's load)
   double t_tetgen = 0, t_edit = 0, t_flatten = 0, t_reconstruct = 0, t_total = 0;
   double dev_max = 0, dev_mean = 0, flat_vs_recon = 0, violation = 0;
+  /// What the speed costs: rms change of the angles by flattening (the distance to the input,
+  /// SOLVER.md), smallest and largest dihedral angle of the result.
+  double rms_change_deg = 0, min_deg = 0, max_deg = 0;
   char error[160] = {};
 };
 
@@ -113,7 +118,11 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   const auto rec = dihedra::reconstruct::reconstruct(field);
   r.t_reconstruct = since(t);
   r.t_total = since(t0);
-  r.inverted = dihedra::angles::tet_quality(rec.V, field.tets).n_inverted;
+  const auto quality = dihedra::angles::tet_quality(rec.V, field.tets);
+  r.inverted = quality.n_inverted;
+  r.min_deg = quality.min_dihedral * 180 / std::numbers::pi;
+  r.max_deg = quality.max_dihedral * 180 / std::numbers::pi;
+  r.rms_change_deg = fl.rms_change * 180 / std::numbers::pi;
   const auto d = dihedra::apps::normal_deviation(rec.V, field.tets, field.face_labels);
   r.dev_max = d.max_deg;
   r.dev_mean = d.mean_deg;
@@ -143,11 +152,11 @@ bool run_isolated(const std::string& path, long target, int timeout, Row& row) {
 }
 
 void header() {
-  fmt::print("{:<28} {:>5} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>7} {:>7} {:>5} {:>5} {:>8} {:>10} {:>10} {:>10} {:>9}\n",
+  fmt::print("{:<28} {:>5} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>7} {:>7} {:>5} {:>5} {:>8} {:>10} {:>10} {:>10} {:>9} {:>7} {:>6} {:>6}\n",
              "surface", "genus", "tets", "patches", "tetgen", "edit", "flatten", "recon", "total", "cpu", "iters", "conv",
-             "inverted", "dev max", "dev mean", "flat-rec", "violation");
-  fmt::print("{:<28} {:>5} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>7} {:>7} {:>5} {:>5} {:>8} {:>10} {:>10} {:>10} {:>9}\n", "",
-             "", "", "(bad)", "s", "s", "s", "s", "s", "s", "", "", "", "deg", "deg", "deg", "");
+             "inverted", "dev max", "dev mean", "flat-rec", "violation", "rms chg", "min", "max");
+  fmt::print("{:<28} {:>5} {:>7} {:>7} {:>7} {:>7} {:>8} {:>7} {:>7} {:>7} {:>5} {:>5} {:>8} {:>10} {:>10} {:>10} {:>9} {:>7} {:>6} {:>6}\n", "",
+             "", "", "(bad)", "s", "s", "s", "s", "s", "s", "", "", "", "deg", "deg", "deg", "", "deg", "deg", "deg");
 }
 
 void print(const std::string& name, const Row& r) {
@@ -159,10 +168,10 @@ void print(const std::string& name, const Row& r) {
       fmt::print("{:<28} {}\n", name, r.error);
     return;
   }
-  fmt::print("{:<28} {:>5} {:>7} {:>3}({:>2}) {:>7.2f} {:>7.2f} {:>8.2f} {:>7.2f} {:>7.2f} {:>7.2f} {:>5} {:>5} {:>8} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1e}{}\n",
+  fmt::print("{:<28} {:>5} {:>7} {:>3}({:>2}) {:>7.2f} {:>7.2f} {:>8.2f} {:>7.2f} {:>7.2f} {:>7.2f} {:>5} {:>5} {:>8} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1e} {:>7.3f} {:>6.2f} {:>6.2f}{}\n",
              name, r.genus, r.tets, r.patches, r.invalid_patches, r.t_tetgen, r.t_edit, r.t_flatten, r.t_reconstruct,
              r.t_total, r.cpu, r.iterations, r.converged ? "yes" : "no", r.inverted, r.dev_max, r.dev_mean, r.flat_vs_recon, r.violation,
-             r.genus > 0 ? "  local injectivity not guaranteed" : "");
+             r.rms_change_deg, r.min_deg, r.max_deg, r.genus > 0 ? "  local injectivity not guaranteed" : "");
   std::fflush(stdout);
 }
 } // namespace

@@ -172,9 +172,13 @@ TEST_CASE("flatten: positions-space Gauss-Newton that stops short hands over to 
   bool explained = false;
   for (const auto& n : r.notes) explained = explained || n.find("angle-space bursts") != std::string::npos;
   CHECK(explained);
-  REQUIRE(asked_after.size() == 1);  // the source positions are an immersion: the first answer is taken
+  // Asked first about the input (VPOS is off the bent edge sum by 0.2 pi, so the gluing might
+  // start better; it returns VPOS itself, no better), then after the first burst: the source
+  // positions are an immersion, so that answer is taken.
+  REQUIRE(asked_after.size() == 2);
+  CHECK(asked_after.front() == 0);
   // Gauss-Newton's phase (start and one step) was recorded, then a burst of 10 L-BFGS iterations.
-  CHECK(asked_after.front() >= 2 + 10);
+  CHECK(asked_after.back() >= 2 + 10);
   int first_gn = -1, burst = -1;
   for (std::size_t i = 0; i < r.history.size(); ++i) {
     if (r.history[i].phase == 1 && first_gn < 0) first_gn = static_cast<int>(i);
@@ -182,6 +186,56 @@ TEST_CASE("flatten: positions-space Gauss-Newton that stops short hands over to 
   }
   CHECK(first_gn == 0);
   CHECK(burst > first_gn);
+}
+
+TEST_CASE("flatten: positions space starts from the hook's gluing when it meets the prescriptions better than VPOS") {
+  // Boundary edge sums of a bent cube prescribed on the straight one: VPOS (the straight cube)
+  // is off them by about 0.2 rad, and the hook answers with the bent cube, which meets them.
+  const TetMesh straight = test::cube_mesh(3, 0.1, 2);
+  TetMesh bent = straight;
+  for (Eigen::Index v = 0; v < bent.V.rows(); ++v) bent.V(v, 1) += 0.6 * bent.V(v, 0) * bent.V(v, 0);
+  auto field = test::field_of(straight);
+  const DihedralAngles bent_angles = test::field_of(bent).angles;
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  for (std::size_t e = 0; e < topo.edges.size(); ++e) {
+    if (!topo.edge_on_boundary[e]) continue;
+    double sum = 0;
+    for (int k = topo.wheel_offsets[e]; k < topo.wheel_offsets[e + 1]; ++k)
+      sum += bent_angles(topo.wheel[k].tet, topo.wheel[k].column);
+    field.edge_sums.push_back({topo.edges[e][0], topo.edges[e][1], sum});
+  }
+  double vpos_penalty = 0;  // E at VPOS: the squared edge-sum residuals (f is 0 there)
+  for (const auto& s : field.edge_sums) {
+    const int e = static_cast<int>(std::lower_bound(topo.edges.begin(), topo.edges.end(), std::array<int, 2>{s.a, s.b}) - topo.edges.begin());
+    double sum = 0;
+    for (int k = topo.wheel_offsets[e]; k < topo.wheel_offsets[e + 1]; ++k) sum += field.angles(topo.wheel[k].tet, topo.wheel[k].column);
+    vpos_penalty += (sum - s.value) * (sum - s.value);
+  }
+  int asked = 0;
+  flatten::Options o;
+  // At the default alpha the gluing's distance term (1e-3 f, f = 111) would outweigh VPOS's
+  // penalty (0.05) and VPOS would be kept; alpha 1e-8 makes the gluing the better start.
+  o.alpha = 1e-8;
+  o.immersion = [&](const format::AngleField&) {
+    ++asked;
+    return std::optional<Positions>(bent.V);
+  };
+  std::vector<flatten::Progress> rows;
+  o.on_progress = [&](const flatten::Progress& p) { rows.push_back(p); };
+  const auto r = flatten::flatten(field, o);
+  CHECK(asked == 1);
+  CHECK(r.converged);
+  CHECK(r.solver == "gauss-newton/positions");
+  bool chose = false;
+  for (const auto& n : r.notes) chose = chose || n.find("starting from the gluing") != std::string::npos;
+  CHECK(chose);
+  // The first row is the gluing's: no penalty left, E is the distance term alone, at phase 1's
+  // alpha of the continuation (1e3 x 1e-8), far below VPOS's squared violations.
+  REQUIRE_FALSE(rows.empty());
+  CHECK(rows.front().phase == 1);
+  CHECK(rows.front().distance > 0);
+  CHECK(rows.front().energy == doctest::Approx(1e-5 * rows.front().distance).epsilon(1e-6));
+  CHECK(rows.front().energy < 0.01 * vpos_penalty);
 }
 
 TEST_CASE("flatten: every accepted iteration is recorded") {

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -41,6 +42,7 @@ std::string history_csv(const std::vector<Progress>& history) {
 namespace {
 
 using detail::Problem;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 /// Gauss-Newton steps per phase after the first (unless Options::max_iterations is set).
 constexpr int kLaterPhaseSteps = 10;
@@ -53,6 +55,21 @@ constexpr double kLaterPhaseProgress = 0.5;
 /// 6 to 12 spent on 1e-4 -> 1e-7).
 constexpr double kLaterPhaseAlpha = 0.1;
 constexpr double kMinLaterAlpha = 1e-3;
+/// In positions space the structural constraints (cell, facet, interior edge) hold exactly, so
+/// alpha only weighs f against the prescriptions and bounds: phase 1 runs at this many times
+/// alpha, and each later phase at kLaterPhaseAlpha of the one before (a continuation down to
+/// alpha and on to kMinLaterAlpha x alpha). The penalty rows then weigh 1e3, not 1e6, more than
+/// the objective, and the damped systems are that much better conditioned (polycube of a 37k-tet
+/// TetGen sphere from VPOS: 25 steps, flatten 8.6 s, against 102 steps, 30.1 s, in one sweep;
+/// the same smallest and largest angles). The solution hardly depends on alpha there: phase 1
+/// at 1e-6, 1e-5, 1e-4 and 1e-3 all end at distance 3730 to the input.
+constexpr double kPositionsFirstAlpha = 1e3;
+/// A phase of that continuation ends after two steps that each lower E by less than this
+/// fraction (GaussNewtonSettings::relative_decrease): E is then mostly alpha f, and the next
+/// phase resets Theta* anyway (37k-tet sphere: phase 1 spent steps 10 to 20, 3.7 s, lowering E
+/// by 0.15%; with 1e-2 it ends at step 9, flatten 6.6 s against 10.4 s, distance 3742 against
+/// 3731).
+constexpr double kContinuationDecrease = 1e-2;
 /// Gauss-Newton in positions space hands over (flatten(): angle-space bursts, then afresh) after
 /// this many phases in a row that neither halve the violation nor relax a bound.
 constexpr int kMaxIdlePhases = 3;
@@ -241,6 +258,58 @@ std::unique_ptr<detail::PositionSpace> immersion_or_untangled(const Problem& pro
   return immersion_space(problem, U, o, why);
 }
 
+/// Does `space` keep any equality row (a prescription: boundary edge sum, corner)? With a fixed
+/// boundary (Sec. 5.4) only the bounds are left.
+bool keeps_equality_rows(const Problem& problem, const detail::ReducedSpace& space) {
+  const auto& rows = problem.equality_rows();
+  return std::any_of(rows.begin(), rows.end(), [&space](const detail::RowInfo& r) { return space.keeps(r); });
+}
+
+/// alpha of Gauss-Newton's phase 1 on `space`, as a multiple of Options::alpha: the start of the
+/// continuation in positions space where prescriptions are left (kPositionsFirstAlpha), else 1.
+double first_alpha_factor(const Problem& problem, const detail::ReducedSpace& space) {
+  return space.name() == "positions" && keeps_equality_rows(problem, space) ? kPositionsFirstAlpha : 1;
+}
+
+/// E of Gauss-Newton's phase 1 (Theta* the input) and the largest violation at the start of `space`.
+std::pair<double, double> start_energy(const Problem& problem, const detail::ReducedSpace& space) {
+  DihedralAngles theta;
+  if (!space.evaluate(space.start(), theta, nullptr)) return {kInfinity, kInfinity};
+  detail::AngleEnergy energy(problem);  // at Options::alpha
+  const DihedralAngles& input = problem.field().angles;
+  energy.set_target(input);
+  const double E = energy.value(theta) + (first_alpha_factor(problem, space) - 1) * problem.alpha() * detail::objective(theta, input);
+  return {E, detail::max_violation(energy.violations())};
+}
+
+/// VPOS as the start of positions space, or the immersion hook's gluing of the input angles
+/// when VPOS is far from the prescriptions (largest violation over kPoorStart rad) and the
+/// gluing is an immersion with a lower E. The gluing solves for every prescription at once
+/// (for polycubes with the axis-alignment rows of Sec. 5.1), where Gauss-Newton from VPOS must
+/// walk there step by step along the domain's wall (polycube of a 5k-tet TetGen sphere: E 250
+/// from VPOS, where phase 1 stuck at violation 1.16; E 54 from the gluing, converged in 14
+/// steps, flatten 1.7 s against 10.5 s).
+std::unique_ptr<detail::ReducedSpace> better_start(const Problem& problem, std::unique_ptr<detail::ReducedSpace> space,
+                                                   const Options& o, std::vector<std::string>& notes) {
+  constexpr double kPoorStart = 0.1;
+  if (!space || space->name() != "positions" || !o.immersion) return space;
+  const auto [E, violation] = start_energy(problem, *space);
+  if (!(violation > kPoorStart)) return space;
+  const std::optional<Positions> V = o.immersion(problem.field());
+  std::string why = "the hook returned none";
+  std::unique_ptr<detail::ReducedSpace> glued;
+  if (V) glued = immersion_space(problem, *V, o, why);
+  if (!glued) {
+    notes.push_back(fmt::format("VPOS starts off by {:.3g} rad; the hook's gluing is no start: {}", violation, why));
+    return space;
+  }
+  const auto [E_glued, violation_glued] = start_energy(problem, *glued);
+  const bool take = E_glued < E;
+  notes.push_back(fmt::format("VPOS starts off by {:.3g} rad (E {:.4g}), the hook's gluing by {:.3g} (E {:.4g}): starting from {}",
+                              violation, E, violation_glued, E_glued, take ? "the gluing" : "VPOS"));
+  return take ? std::move(glued) : std::move(space);
+}
+
 /// The reduced space to use, or nullptr (with the reason in `notes`) when none applies.
 std::unique_ptr<detail::ReducedSpace> choose_space(const Problem& problem, const Options& o,
                                                    std::vector<std::string>& notes) {
@@ -321,9 +390,17 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
   Eigen::VectorXd z = space.start();
   DihedralAngles target = rec.input;
   int idle_phases = 0;
+  const double first_alpha = first_alpha_factor(problem, space);
   for (int phase = 1; phase <= o.max_phases; ++phase) {
     out.phases = phase;
-    gn.set_alpha(problem.alpha() * std::max(kMinLaterAlpha, std::pow(kLaterPhaseAlpha, phase - 1)));
+    const double alpha_factor = std::max(kMinLaterAlpha, first_alpha * std::pow(kLaterPhaseAlpha, phase - 1));
+    // A phase of the continuation that does not halve the violation is expected (alpha is
+    // still large), so no bound is relaxed for it. It counts as idle all the same: from a start
+    // stuck at the domain's wall, phases that reset Theta* drift away from the input (polycube
+    // of a 5k-tet TetGen sphere from VPOS: distance to the input 2485 after 9 phases, against
+    // 1109 after the hand-over to angle-space bursts).
+    const bool continuing = alpha_factor > 1;
+    gn.set_alpha(problem.alpha() * alpha_factor);
     const double start_energy = gn.energy(z, target);  // before violations(): it sets them
     rec.record(phase, 0, start_energy, gn.theta(), gn.violations());
     double last_violation = detail::max_violation(gn.violations());
@@ -348,6 +425,7 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
     // (anchor_tetgen_1.7k, 1 deg: phase 2 crawled from 7e-7 to 7e-7 in 100 steps, phase 3
     // converged in one).
     detail::GaussNewtonSettings phase_settings = s;
+    if (continuing) phase_settings.relative_decrease = kContinuationDecrease;
     if (phase > 1 && o.max_iterations <= 0)
       phase_settings.max_iterations = phase_settings.extended_iterations = std::min(s.max_iterations, kLaterPhaseSteps);
     const auto result = gn.run_phase(z, target, phase_settings, monitor);
@@ -359,8 +437,8 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
       return out;
     }
     const double end_violation = detail::max_violation(gn.violations());
-    const bool relaxed = relax_stalled_bounds(problem, theta, o, phase, start_violation, end_violation, notes);
-    if (result.stalled && result.iterations == 0 && !relaxed) break;
+    const bool relaxed = !continuing && relax_stalled_bounds(problem, theta, o, phase, start_violation, end_violation, notes);
+    if (result.stalled && result.iterations == 0 && !relaxed && !continuing) break;
     // Phases that neither halve the violation nor relax a bound: positions stalled against the
     // domain, which flatten() leaves for angle-space bursts and a fresh start (polycube of a
     // 5k-tet TetGen sphere: phases 2 to 6 each ended near 1 rad).
@@ -396,7 +474,7 @@ Report flatten(format::AngleField& field, const Options& o) {
     report.solver = "lbfgs";
     outcome = run_lbfgs(problem, theta, o, rec, 1, report.notes);
   } else {
-    std::unique_ptr<detail::ReducedSpace> space = choose_space(problem, o, report.notes);
+    std::unique_ptr<detail::ReducedSpace> space = better_start(problem, choose_space(problem, o, report.notes), o, report.notes);
     // Untangling iterations (untangle.hpp) for the whole call, over every hook answer.
     int untangle_budget = detail::UntangleSettings{}.max_iterations;
     if (!space && o.immersion && o.space != Space::lengths)
