@@ -23,6 +23,11 @@ std::optional<std::string> shared_data() {
   return std::string(env);
 }
 
+bool over_test_size(long n_tets) {
+  const char* env = std::getenv("DIHEDRA_TEST_MAX_TETS");
+  return env && *env && n_tets > std::atol(env);
+}
+
 std::string tool_dir() {
   const char* env = std::getenv("DIHEDRA_BIN");
   return env ? env : "bin";

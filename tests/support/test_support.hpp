@@ -25,6 +25,11 @@ std::string temp_dir();
 /// meshes are excluded: those are not positively oriented), as paths.
 std::vector<std::string> shared_tet_meshes();
 
+/// Loops over the shared meshes skip the ones with more tets than $DIHEDRA_TEST_MAX_TETS (unset:
+/// none skipped). The sanitizer suite sets it (Makefile.pipeline, test-sanitize): the memory
+/// checks run the same code on the smaller meshes, the release suite runs them all.
+bool over_test_size(long n_tets);
+
 /// n x n x n grid of cubes, each split into 6 tets (Kuhn/Freudenthal), positively oriented,
 /// in [0,1]^3; `jitter` then moves interior vertices by up to jitter * cell size (seeded).
 /// Orientation is fixed before jittering: jitter below ~0.2 keeps every tet positive, larger

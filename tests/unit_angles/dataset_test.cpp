@@ -95,8 +95,13 @@ TEST_CASE("dataset: real immersions satisfy every structural constraint") {
     MESSAGE("skipped: ../shared/data not found");
     return;
   }
+  int skipped = 0;
   for (const std::string& path : test::shared_tet_meshes()) {
     const TetMesh mesh = format::read_tet_mesh(path);
+    if (test::over_test_size(mesh.T.rows())) {
+      ++skipped;
+      continue;
+    }
     const Topology topo = build_topology(mesh.T, static_cast<int>(mesh.V.rows()));
     const DihedralAngles theta = dihedral_angles(mesh.V, mesh.T);
     const ConstraintSet set(topo, {});
@@ -113,6 +118,7 @@ TEST_CASE("dataset: real immersions satisfy every structural constraint") {
       CHECK(v.max[static_cast<size_t>(f)] < 1e-9);
     }
   }
+  if (skipped > 0) MESSAGE(skipped << " meshes over DIHEDRA_TEST_MAX_TETS skipped");
 }
 
 TEST_CASE("dataset: Jacobians match finite differences on a real mesh") {

@@ -93,9 +93,14 @@ TEST_CASE("reconstruct: round trip on the shared meshes is exact up to a similar
     MESSAGE("skipped: ../shared/data not found");
     return;
   }
+  int skipped = 0;
   for (const std::string& path : test::shared_tet_meshes()) {
     const TetMesh m = format::read_tet_mesh(path);
     if (m.T.rows() > 60000) continue;  // kept for the bench; keeps this test under a minute
+    if (test::over_test_size(m.T.rows())) {
+      ++skipped;
+      continue;
+    }
     const rec::Result r = rec::reconstruct(field_of(m));
     INFO(path);
     CHECK(r.report.n_inverted == 0);
@@ -103,6 +108,7 @@ TEST_CASE("reconstruct: round trip on the shared meshes is exact up to a similar
     MESSAGE(path << ": rms/diag " << r.report.source_rms / r.report.source_diagonal << " iterations "
                  << r.report.iterations << " clamped " << r.report.n_clamped << " residual " << r.report.residual);
   }
+  if (skipped > 0) MESSAGE(skipped << " meshes over DIHEDRA_TEST_MAX_TETS skipped");
 }
 
 TEST_CASE("reconstruct: without source positions the result is in the canonical frame") {
