@@ -190,26 +190,23 @@ TEST_CASE("flatten: positions-space Gauss-Newton that stops short hands over to 
 
 TEST_CASE("flatten: positions space starts from the hook's gluing when it meets the prescriptions better than VPOS") {
   // Boundary edge sums of a bent cube prescribed on the straight one: VPOS (the straight cube)
-  // is off them by about 0.2 rad, and the hook answers with the bent cube, which meets them.
+  // is off them by more than 0.1 rad, and the hook answers with the bent cube, which meets them.
   const TetMesh straight = test::cube_mesh(3, 0.1, 2);
   TetMesh bent = straight;
   for (Eigen::Index v = 0; v < bent.V.rows(); ++v) bent.V(v, 1) += 0.6 * bent.V(v, 0) * bent.V(v, 0);
   auto field = test::field_of(straight);
   const DihedralAngles bent_angles = test::field_of(bent).angles;
   const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  const auto wheel_sum = [&topo](const DihedralAngles& theta, std::size_t e) {
+    double sum = 0;
+    for (int k = topo.wheel_offsets[e]; k < topo.wheel_offsets[e + 1]; ++k) sum += theta(topo.wheel[k].tet, topo.wheel[k].column);
+    return sum;
+  };
+  double vpos_penalty = 0;  // E at VPOS: the squared edge-sum residuals (f is 0 there)
   for (std::size_t e = 0; e < topo.edges.size(); ++e) {
     if (!topo.edge_on_boundary[e]) continue;
-    double sum = 0;
-    for (int k = topo.wheel_offsets[e]; k < topo.wheel_offsets[e + 1]; ++k)
-      sum += bent_angles(topo.wheel[k].tet, topo.wheel[k].column);
-    field.edge_sums.push_back({topo.edges[e][0], topo.edges[e][1], sum});
-  }
-  double vpos_penalty = 0;  // E at VPOS: the squared edge-sum residuals (f is 0 there)
-  for (const auto& s : field.edge_sums) {
-    const int e = static_cast<int>(std::lower_bound(topo.edges.begin(), topo.edges.end(), std::array<int, 2>{s.a, s.b}) - topo.edges.begin());
-    double sum = 0;
-    for (int k = topo.wheel_offsets[e]; k < topo.wheel_offsets[e + 1]; ++k) sum += field.angles(topo.wheel[k].tet, topo.wheel[k].column);
-    vpos_penalty += (sum - s.value) * (sum - s.value);
+    field.edge_sums.push_back({topo.edges[e][0], topo.edges[e][1], wheel_sum(bent_angles, e)});
+    vpos_penalty += std::pow(wheel_sum(field.angles, e) - wheel_sum(bent_angles, e), 2);
   }
   int asked = 0;
   flatten::Options o;
