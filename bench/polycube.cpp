@@ -4,9 +4,10 @@
 // sphere at several sizes, through mesh2angles (TetGen) | angles-edit polycube | angles-flatten |
 // angles2mesh in process. One table row per surface: tets (after the splits), patches, seconds
 // per stage, inverted tets, max / mean deviation of the boundary normals from their axes,
-// max |flattened - reconstructed| angle, what the speed costs (rms change of the angles by
-// flattening, smallest and largest dihedral angle of the result). Each run is a child process stopped after --timeout
-// seconds. The sphere rows end with the log-log slope of total time against tets.
+// max |flattened - reconstructed| angle, and what the speed costs (rms change of the angles by
+// flattening, smallest and largest dihedral angle of the result). Each run is a child process
+// stopped after --timeout seconds. The sphere rows end with the log-log slope of total time
+// against tets.
 // --match S (repeatable) keeps the surfaces whose name contains S; --edit-only stops after
 // angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces).
 // Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
