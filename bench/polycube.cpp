@@ -9,8 +9,10 @@
 // stopped after --timeout seconds. The sphere rows end with the log-log slope of total time
 // against tets.
 // --match S (repeatable) keeps the surfaces whose name contains S; --edit-only stops after
-// angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces).
-// Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--no-dataset] [--no-spheres] [--match S ...] [--edit-only] [--sphere TETS ...]
+// angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces);
+// --deformation-steps 0 starts flattening from the source instead of the deformation.
+// Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--no-dataset] [--no-spheres]
+//                 [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
 #include "test_support.hpp"
 
@@ -60,10 +62,12 @@ bool g_edit_only = false;  ///< --edit-only
 bool g_relax = true;       ///< --no-relax: flatten keeps theta_b for every tet (Options::relax_bounds)
 bool g_verbose = false;    ///< --verbose: flatten's progress on stderr, every 10th iteration
 double g_smoothing = -1;   ///< --smoothing W: weight of the automatic labels' smoothing (default: PolycubeOptions')
+int g_deformation_steps = -1;  ///< --deformation-steps N: the start deformation's Newton steps (0: from the source)
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
-/// stops (OutOfTime, reported in the row) after `flatten_budget` seconds.
-Row run(const std::string& path, long target_tets, double flatten_budget) {
+/// stops (OutOfTime, reported in the row) when TetGen, the set-up and flattening have taken
+/// `budget` seconds.
+Row run(const std::string& path, long target_tets, double budget) {
   Row r;
   const auto t0 = Clock::now();
   dihedra::TetMesh mesh;
@@ -80,12 +84,16 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   auto t = Clock::now();
   dihedra::apps::PolycubeOptions po;
   if (g_smoothing >= 0) po.smoothing = g_smoothing;
+  if (g_deformation_steps >= 0) po.deformation_iterations = g_deformation_steps;
   const auto prep = dihedra::apps::prepare_polycube(field, {}, po);
   r.t_edit = since(t);
   r.genus = prep.genus;
   r.patches = prep.n_patches;
   r.invalid_patches = prep.n_invalid_patches + prep.n_height_conflicts;  // "(bad)": turning number or heights
   r.tets = static_cast<int>(field.tets.rows());
+  if (g_verbose)
+    fmt::print(stderr, "  deformation: {} Newton steps, {} inverted, plane gap {:.2e} of the diagonal\n", prep.deformation_iterations,
+               prep.deformation_inverted, prep.deformation_gap);
   if (g_edit_only) {
     std::snprintf(r.error, sizeof r.error, "edit only: %d unresolved, %d relabelled, %d vertices added", prep.n_unresolved,
                   prep.n_relabelled, prep.n_vertices_added);
@@ -95,6 +103,7 @@ Row run(const std::string& path, long target_tets, double flatten_budget) {
   dihedra::flatten::Options fo;
   fo.immersion = dihedra::reconstruct::positions_for_flattening;
   fo.relax_bounds = g_relax;
+  const double flatten_budget = budget - r.t_tetgen - r.t_edit;
   fo.on_progress = [flatten_budget](const dihedra::flatten::Progress& p) {
     if (g_verbose && p.iteration % 10 == 0)
       fmt::print(stderr, "  phase {} it {:4} {:7.2f} s E {:.4e} max violation {:.2e}\n", p.phase, p.iteration, p.seconds, p.energy,
@@ -189,6 +198,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-relax")) g_relax = false;
     else if (!std::strcmp(argv[i], "--verbose")) g_verbose = true;
     else if (!std::strcmp(argv[i], "--smoothing") && i + 1 < argc) g_smoothing = dihedra::test::bench_option_value(argv, i);
+    else if (!std::strcmp(argv[i], "--deformation-steps") && i + 1 < argc)
+      g_deformation_steps = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

@@ -347,6 +347,7 @@ std::vector<Row> make_table(const Fixture& f) {
       {"angles-edit", edit + " -q prescribe " + f.daf + " --edges " + f.edges_ok + " --unit furlong -o {OUT}", "--unit"},
       {"angles-edit", edit + " -q prescribe " + f.daf + " -o {OUT}", "--edges"},
       {"angles-edit", edit + " -q frobnicate " + f.daf + " -o {OUT}", "frobnicate"},
+      {"angles-edit", edit + " -q polycube " + f.daf + " --deformation-steps -5 -o {OUT}", "--deformation-steps"},
       {"angles-flatten", flatten + " -q " + f.daf + " --solver newton -o {OUT}", "--solver"},
       {"angles-flatten", flatten + " -q " + f.daf + " --tol 0 -o {OUT}", "--tol"},
       {"angles-flatten", flatten + " -q " + f.daf + " --theta-b nan -o {OUT}", "--theta-b"},

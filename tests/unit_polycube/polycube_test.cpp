@@ -17,6 +17,7 @@
 #include <dihedra/format/polycube_labels.hpp>
 #include <dihedra/reconstruct/reconstruct.hpp>
 #include "polycube_checks.hpp"  // modules/apps/src
+#include "polycube_deformation.hpp"
 #ifdef DIHEDRA_WITH_TETGEN
 #include <dihedra/angles/tetrahedralize.hpp>
 #endif
@@ -221,6 +222,89 @@ TEST_CASE("polycube: normal deviation measures the angle to the axis") {
 }
 
 namespace {
+/// A generated ball with its automatic labels, VPOS left at the source.
+format::AngleField labelled_ball(int cells_across) {
+  format::AngleField field = angles::angle_field_of(apps::ball_mesh(cells_across));
+  apps::PolycubeOptions o;
+  o.deformation_iterations = 0;
+  (void)apps::prepare_polycube(field, {}, o);
+  return field;
+}
+} // namespace
+
+TEST_CASE("polycube deformation: the energy's gradient matches central differences") {
+  const format::AngleField field = labelled_ball(3);
+  const Positions& V = *field.positions;
+  // A smooth displacement small enough to invert no tet, so every term is differentiable.
+  Eigen::MatrixXd X = V;
+  for (Eigen::Index v = 0; v < X.rows(); ++v)
+    X.row(v) += 0.03 * Eigen::RowVector3d(std::sin(3 * V(v, 1)), std::cos(2 * V(v, 2)), std::sin(V(v, 0) + V(v, 1)));
+  const double weight = 0.7;
+  // The ball's patch-boundary edges turn convex, as prescribed: its side conditions hold. With
+  // them prescribed concave instead, every side condition is violated and its term counts.
+  std::vector<format::EdgeSum> concave = field.edge_sums;
+  int n_concave = 0;
+  for (auto& e : concave)
+    if (std::abs(e.value - kPi / 2) < 1e-12) e.value = 3 * kPi / 2, ++n_concave;
+  REQUIRE(n_concave > 0);
+  const auto energy = [&](const std::vector<format::EdgeSum>& sums, const Eigen::MatrixXd& at, Eigen::MatrixXd* g = nullptr) {
+    return apps::detail::deformation_energy(V, field.tets, field.face_labels, sums, at, weight, g);
+  };
+  CHECK(energy(concave, X) > energy(field.edge_sums, X));
+  const std::array<const std::vector<format::EdgeSum>*, 2> cases{&field.edge_sums, &concave};
+  for (const auto* sums : cases) {
+    Eigen::MatrixXd g;
+    const double E = energy(*sums, X, &g);
+    REQUIRE(std::isfinite(E));
+    CHECK(E > 0);
+    const double h = 1e-6;
+    double worst = 0;
+    for (Eigen::Index v = 0; v < X.rows(); v += 7)
+      for (int a = 0; a < 3; ++a) {
+        Eigen::MatrixXd Xp = X, Xm = X;
+        Xp(v, a) += h;
+        Xm(v, a) -= h;
+        const double fd = (energy(*sums, Xp) - energy(*sums, Xm)) / (2 * h);
+        worst = std::max(worst, std::abs(fd - g(v, a)) / std::max(1.0, std::abs(g(v, a))));
+      }
+    CHECK(worst < 1e-5);
+  }
+  // At the rest shape the elastic part is 0 and the gradient of a misaligned ball is not.
+  Eigen::MatrixXd g0;
+  CHECK(apps::detail::deformation_energy(V, field.tets, field.face_labels, field.edge_sums, V, 0.0, &g0) ==
+        doctest::Approx(0).epsilon(1e-12));
+  CHECK(g0.norm() < 1e-9);
+  // An inverted tet makes it infinite.
+  Eigen::MatrixXd flipped = V;
+  flipped.col(0) *= -1;
+  CHECK(std::isinf(apps::detail::deformation_energy(V, field.tets, field.face_labels, field.edge_sums, flipped, weight)));
+}
+
+TEST_CASE("polycube deformation: a ball turns its boundary normals towards their axes, inverting no tet") {
+  const format::AngleField field = labelled_ball(6);
+  const Positions& V = *field.positions;
+  const auto before = apps::normal_deviation(V, field.tets, field.face_labels);
+  const apps::detail::Deformation d = apps::detail::polycube_deformation(V, field.tets, field.face_labels, field.edge_sums, 100);
+  const auto after = apps::normal_deviation(d.V, field.tets, field.face_labels);
+  INFO("mean normal deviation " << before.mean_deg << " -> " << after.mean_deg << " deg, max " << before.max_deg << " -> "
+                                << after.max_deg << ", plane gap " << d.max_gap << ", " << d.iterations << " steps");
+  CHECK(d.iterations > 0);
+  CHECK(d.n_inverted == 0);
+  CHECK(angles::tet_quality(d.V, field.tets).n_inverted == 0);
+  CHECK(after.mean_deg < 0.1 * before.mean_deg);
+  CHECK(d.max_gap < 0.05);
+  // Asked to, prepare_polycube starts flattening from it: VPOS is the deformation, the angles the source's.
+  format::AngleField prepared = angles::angle_field_of(apps::ball_mesh(6));
+  apps::PolycubeOptions o;
+  o.deformation_iterations = 100;
+  const apps::PolycubeReport r = apps::prepare_polycube(prepared, {}, o);
+  CHECK(r.deformation_iterations > 0);
+  CHECK(r.deformation_inverted == 0);
+  CHECK(apps::normal_deviation(*prepared.positions, prepared.tets, prepared.face_labels).mean_deg < 0.1 * before.mean_deg);
+  CHECK((angles::dihedral_angles(*prepared.positions, prepared.tets) - prepared.angles).cwiseAbs().maxCoeff() > 0.1);
+}
+
+namespace {
 /// The box [-1,1]^2 x [0,h] (n x n x m cells, n even) cut along the half-plane y = 0, x > 0: the
 /// tets below the plane get their own copies of its vertices, so the cut becomes two boundary
 /// sheets that end on the chain of edges x = y = 0 (which stays one chain of edges).
@@ -407,6 +491,30 @@ std::string box_obj(double turn_deg, const char* odd_group = nullptr) {
 } // namespace
 
 #ifdef DIHEDRA_WITH_TETGEN
+TEST_CASE("polycube pipeline from the deformation: angles-edit polycube --deformation-steps 100 | angles-flatten | angles2mesh") {
+  if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
+    MESSAGE("skipped: the tools are not built");
+    return;
+  }
+  const std::string dir = test::temp_dir(), sphere = test::source_dir() + "/data/sphere.off";
+  const std::string cmd = test::tool("mesh2angles") + " -q " + sphere + " | " + test::tool("angles-edit") +
+                          " -q polycube --deformation-steps 100 --write-labels " + dir + "/used.labels --stats " + dir +
+                          "/edit.json | " + test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q -o " + dir +
+                          "/cube.mesh";
+  std::string log;
+  REQUIRE(test::run_command("bash -o pipefail -c '" + cmd + "'", &log) == 0);
+  const std::string edit = test::slurp(dir + "/edit.json");
+  const auto at = edit.find("\"deformation\"");
+  REQUIRE(at != std::string::npos);
+  const auto steps = edit.find("\"steps\": ", at);
+  REQUIRE(steps != std::string::npos);
+  CHECK(std::atoi(edit.c_str() + steps + 9) > 0);
+  const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
+  CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
+  const auto used = format::labels_for_boundary(format::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
+  CHECK(apps::normal_deviation(cube.V, cube.T, used).max_deg < 1.0);
+}
+
 TEST_CASE("polycube: OBJ groups named by axis are the labels (mesh2angles | angles-edit polycube | ... | angles2mesh)") {
   if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
     MESSAGE("skipped: the tools are not built");

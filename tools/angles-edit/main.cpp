@@ -75,6 +75,11 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
             r.n_vertices_added, r.n_tets_added);
   cli::note("polycube: boundary edges {} flat (pi), {} convex (pi/2), {} concave (3pi/2); theta_b {:.4f} rad", r.n_flat_edges,
             r.n_convex_edges, r.n_concave_edges, r.theta_bound);
+  if (opt.deformation_iterations > 0)
+    cli::note("polycube: start of flattening (VPOS): {}", r.deformation_iterations > 0 && r.deformation_inverted == 0
+        ? fmt::format("a locally injective deformation towards the polycube ({} Newton steps, patches within {:.2g} of the "
+                      "diagonal from a plane)", r.deformation_iterations, r.deformation_gap)
+        : std::string("the source (the deformation made no step)"));
   if (r.n_invalid_patches) cli::warn("polycube: {} patches cannot be axis-aligned polygons (turning number): flattening will not meet every constraint", r.n_invalid_patches);
   if (r.n_height_conflicts)
     cli::warn("polycube: {} patches have plane heights that no polycube orders (their sides order the heights in a cycle): flattening will not meet every constraint",
@@ -110,6 +115,8 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("edges.convex", r.n_convex_edges);
   st.set("edges.concave", r.n_concave_edges);
   st.set("theta_b", V{r.theta_bound});
+  st.set("deformation.steps", r.deformation_iterations);
+  st.set("deformation.plane_gap", V{r.deformation_gap});
   st.set("genus", r.genus);
   st.set("local_injectivity", injectivity);
   st.set("seconds", V{clock.seconds()});
@@ -177,6 +184,11 @@ int main(int argc, char** argv) {
       ->each([&](const std::string&) { pc.bound_below_source = false; });
   polycube->add_option("--min-patch", pc.min_patch_fraction, "automatic labels: merge patches below this fraction of the boundary")
       ->check(cli::Finite & CLI::Range(0.0, 0.5))->capture_default_str();
+  polycube->add_option("--deformation-steps", pc.deformation_iterations,
+                       "Newton steps of the locally injective deformation towards the polycube that becomes VPOS, the start "
+                       "of angles-flatten; 0 keeps the source positions")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   polycube->add_flag("--cleanup", pc.cleanup_given_labels, "clean up given labels too (automatic labels always are)");
   polycube->add_option("--stats", stats_path, "write a JSON summary (labels, splits, genus, seconds)");
   auto* info = app.add_subcommand("info", "print the sections, counts, topology and constraint residuals of a field");

@@ -4,6 +4,7 @@
 #include <dihedra/apps/polycube.hpp>
 
 #include "polycube_checks.hpp"
+#include "polycube_deformation.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/angles/topology.hpp>
@@ -847,6 +848,14 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   field.similarity.reset();
   field.theta_bound = bound;
   report.theta_bound = bound;
+  if (options.deformation_iterations > 0) {
+    auto d = detail::polycube_deformation(*field.positions, field.tets, field.face_labels, field.edge_sums,
+                                          options.deformation_iterations);
+    report.deformation_iterations = d.iterations;
+    report.deformation_inverted = d.n_inverted;
+    report.deformation_gap = d.max_gap;
+    if (d.iterations > 0 && d.n_inverted == 0) field.positions = std::move(d.V);
+  }
   return report;
 }
 

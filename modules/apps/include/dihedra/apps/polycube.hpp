@@ -40,6 +40,12 @@ struct PolycubeOptions {
   bool cleanup_given_labels = false;
   int max_cleanup_rounds = 200;
   int max_split_rounds = 30;  ///< rounds of the combinatorial corrections
+  /// Newton steps of the deformation towards the polycube that replaces VPOS (the start of
+  /// flattening); 0 keeps the source positions. Off by default: on the organic genus-0 surfaces
+  /// of ../shared/data it changed where flattening stops, not whether it converges (none did),
+  /// and it costs up to 30 s on 40k tets (bench/polycube --deformation-steps 100). 100 lets its
+  /// rounds settle there (they stop after 27-100 steps).
+  int deformation_iterations = 0;
 };
 
 struct PolycubeReport {
@@ -66,6 +72,10 @@ struct PolycubeReport {
   int genus = 0;              ///< of the boundary surface
   bool injectivity_guaranteed = true;  ///< false for genus > 0 (Sec. 6: reconstruction absorbs errors)
   double theta_bound = 0;
+  /// The deformation: Newton steps taken (0: VPOS stays the source), its inverted tets (0 by
+  /// construction), and the largest extent of a patch along its axis over the bbox diagonal.
+  int deformation_iterations = 0, deformation_inverted = 0;
+  double deformation_gap = 0;
 };
 
 /// Prepare `field` (which must carry source positions, VPOS) for a polycube map:
@@ -78,7 +88,11 @@ struct PolycubeReport {
 /// - geometric constraints (ESUM): every boundary edge inside a patch sums to pi, between two
 ///   patches to pi/2 (convex) or 3 pi/2 (concave) as the source geometry turns along that pair
 ///   of patches; interior edges keep the structural 2 pi. PLAB = the labels (the axis rows of
-///   reconstruction), BNDS = theta_b. CANG, FIXV and simt are dropped (they would contradict).
+///   reconstruction), BNDS = theta_b. CANG, FIXV and simt are dropped (they would contradict);
+/// - with options.deformation_iterations > 0, VPOS: a locally injective deformation of the split
+///   mesh towards the polycube (its labelled boundary normals turned to their axes, its patch
+///   boundaries convex or concave as prescribed), the start of flattening in positions space;
+///   the angles stay the source's.
 /// @throw dihedra::InvalidInput without VPOS, with a boundary that is not a closed manifold
 ///        surface, or with given labels that put opposite axes side by side.
 PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& labels = {},

@@ -1,0 +1,420 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "polycube_deformation.hpp"
+
+#include "polycube_checks.hpp"  // axis_of
+
+#include <dihedra/format/polycube_labels.hpp>  // axis_of_label
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <Eigen/Sparse>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <limits>
+#include <numeric>
+#include <utility>
+
+namespace dihedra::apps::detail {
+
+namespace {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;
+using Triplets = std::vector<Eigen::Triplet<double>>;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+/// The patches (connected sets of labelled triangles with one label) by axis: (vertex, patch)
+/// pairs per axis and the number of patches per axis, to measure how far each is from a plane.
+struct AxisPatches {
+  std::array<std::vector<std::pair<int, int>>, 3> pairs;
+  std::array<int, 3> n_planes{0, 0, 0};
+};
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+AxisPatches axis_patches(const std::vector<format::FaceLabel>& labels) {
+  const int nf = static_cast<int>(labels.size());
+  std::vector<int> parent(nf);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::map<std::pair<int, int>, int> first_face;
+  for (int f = 0; f < nf; ++f) {
+    const int v[3] = {labels[f].a, labels[f].b, labels[f].c};
+    for (int k = 0; k < 3; ++k) {
+      const auto key = std::minmax(v[k], v[(k + 1) % 3]);
+      const auto [it, fresh] = first_face.emplace(key, f);
+      if (!fresh && labels[it->second].label == labels[f].label)
+        parent[find_root(parent, f)] = find_root(parent, it->second);
+    }
+  }
+  AxisPatches patches;
+  std::map<int, int> plane_of_root;  // patch root -> its number on its axis
+  std::map<std::pair<int, int>, char> seen;  // (vertex, root)
+  for (int f = 0; f < nf; ++f) {
+    const int root = find_root(parent, f), axis = axis_of(labels[f].label);
+    const auto [it, fresh] = plane_of_root.emplace(root, patches.n_planes[axis]);
+    if (fresh) ++patches.n_planes[axis];
+    for (int v : {labels[f].a, labels[f].b, labels[f].c})
+      if (seen.emplace(std::make_pair(v, root), 1).second) patches.pairs[axis].emplace_back(v, it->second);
+  }
+  return patches;
+}
+
+/// Per tet: the map from its four vertex values to their gradient (B = E D0^-1, 4 x 3, with
+/// E the edge differences from vertex 0) and its rest volume.
+struct RestTets {
+  std::vector<Eigen::Matrix<double, 4, 3>> B;
+  std::vector<double> volume;
+};
+
+RestTets rest_tets(const Positions& V, const TetIndices& T) {
+  Eigen::Matrix<double, 4, 3> E;
+  E << -1, -1, -1, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  RestTets rest;
+  rest.B.resize(T.rows());
+  rest.volume.resize(T.rows());
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    Eigen::Matrix3d D;
+    for (int k = 0; k < 3; ++k) D.col(k) = (V.row(T(t, k + 1)) - V.row(T(t, 0))).transpose();
+    rest.volume[t] = std::abs(D.determinant()) / 6;
+    rest.B[t] = E * D.inverse();
+  }
+  return rest;
+}
+
+int count_inverted(const Positions& V, const TetIndices& T) {
+  int n = 0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    if (!(signed_volume(V, T.row(t).transpose()) > 0)) ++n;
+  return n;
+}
+
+double max_plane_gap(const Positions& V, const AxisPatches& patches) {
+  double gap = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> lo(patches.n_planes[axis], 1e300), hi(patches.n_planes[axis], -1e300);
+    for (const auto& [v, p] : patches.pairs[axis]) {
+      lo[p] = std::min(lo[p], V(v, axis));
+      hi[p] = std::max(hi[p], V(v, axis));
+    }
+    for (int p = 0; p < patches.n_planes[axis]; ++p) gap = std::max(gap, hi[p] - lo[p]);
+  }
+  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  return diagonal > 0 ? gap / diagonal : 0;
+}
+
+/// Boundary triangles oriented outward (the fourth vertex of their tet behind them), with the
+/// axis direction of their label.
+struct LabelledFaces {
+  std::vector<Eigen::Vector3i> F;
+  std::vector<Eigen::Vector3d> axis;
+};
+
+LabelledFaces outward_faces(const Positions& V, const TetIndices& T, const std::vector<format::FaceLabel>& labels) {
+  std::map<std::array<int, 3>, int> opposite;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int k = 0; k < 4; ++k) {
+      std::array<int, 3> f{T(t, (k + 1) % 4), T(t, (k + 2) % 4), T(t, (k + 3) % 4)};
+      std::sort(f.begin(), f.end());
+      opposite[f] = T(t, k);
+    }
+  LabelledFaces faces;
+  for (const auto& l : labels) {
+    std::array<int, 3> key{l.a, l.b, l.c};
+    std::sort(key.begin(), key.end());
+    const auto it = opposite.find(key);
+    if (it == opposite.end()) continue;
+    Eigen::Vector3i f(l.a, l.b, l.c);
+    const Eigen::Vector3d a = V.row(l.a), n = (V.row(l.b) - V.row(l.a)).cross(V.row(l.c) - V.row(l.a));
+    if (n.dot(V.row(it->second).transpose() - a) > 0) std::swap(f[1], f[2]);
+    faces.F.push_back(f);
+    faces.axis.push_back(format::axis_of_label(l.label));
+  }
+  return faces;
+}
+
+/// Where a patch-boundary edge (a, b) of the labels turns as its prescribed sum says: for a
+/// convex edge (pi/2) the solid is the intersection of the half-spaces behind the two faces'
+/// planes, so the far vertex of each face lies behind the other face's plane; for a concave
+/// one (3 pi/2) in front of it. Alignment alone does not tell them apart (both have the faces'
+/// normals on their axes), and the source often turns the other way near patch corners.
+struct SideCondition {
+  int vertex = 0, on_plane = 0;  ///< x_vertex - x_on_plane, along `normal`, has the sign of -side
+  Eigen::Vector3d normal;
+  double side = 1;  ///< 1: behind the plane (convex), -1: in front (concave)
+};
+
+std::vector<SideCondition> side_conditions(const LabelledFaces& faces, const std::vector<format::EdgeSum>& sums) {
+  constexpr double kPi = 3.14159265358979323846;
+  std::map<std::pair<int, int>, std::vector<int>> faces_at;
+  for (std::size_t f = 0; f < faces.F.size(); ++f)
+    for (int k = 0; k < 3; ++k) faces_at[std::minmax(faces.F[f][k], faces.F[f][(k + 1) % 3])].push_back(static_cast<int>(f));
+  const auto far_vertex = [&](int f, int a, int b) {
+    for (int k = 0; k < 3; ++k)
+      if (faces.F[f][k] != a && faces.F[f][k] != b) return faces.F[f][k];
+    return a;
+  };
+  std::vector<SideCondition> out;
+  for (const auto& e : sums) {
+    const auto it = faces_at.find(std::minmax(e.a, e.b));
+    if (it == faces_at.end() || it->second.size() != 2 || std::abs(e.value - kPi) < 1e-9 || e.value > 1.75 * kPi) continue;
+    const double side = e.value < kPi ? 1 : -1;
+    const int f = it->second[0], g = it->second[1];
+    out.push_back({far_vertex(g, e.a, e.b), e.a, faces.axis[f], side});
+    out.push_back({far_vertex(f, e.a, e.b), e.a, faces.axis[g], side});
+  }
+  return out;
+}
+
+/// d(J^-T J^-1 J^-T)/dJ applied to dJ, times -2: the change of the gradient of |J^-1|^2.
+Eigen::Matrix3d inverse_term_change(const Eigen::Matrix3d& M, const Eigen::Matrix3d& dJ) {
+  const Eigen::Matrix3d dM = -M * dJ * M;
+  return -2 * (dM.transpose() * M * M.transpose() + M.transpose() * dM * M.transpose() + M.transpose() * M * dM.transpose());
+}
+
+/// The symmetric positive semidefinite part of a symmetric matrix (negative eigenvalues dropped):
+/// projected Newton (Teran et al. 2005) needs a convex model of every term.
+template <int N>
+Eigen::Matrix<double, N, N> positive_part(const Eigen::Matrix<double, N, N>& H) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(H);
+  return eig.eigenvectors() * eig.eigenvalues().cwiseMax(0).asDiagonal() * eig.eigenvectors().transpose();
+}
+
+Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+/// The energy of a deformation: symmetric Dirichlet of every tet against its rest shape
+/// (infinite for an inverted or flat tet, so a descent that lowers it keeps an immersion) and
+/// the misalignment of every labelled boundary triangle, area minus the area it projects onto
+/// the plane normal to its axis (0 when its outward normal is its axis, twice its area when
+/// folded back), and the same weight times the squared distance of every vertex on the wrong
+/// side of a SideCondition's plane; its gradient and a convex model of its Hessian when asked
+/// (unknown 3 v + axis).
+struct DeformationEnergy {
+  const TetIndices& T;
+  const RestTets& rest;
+  const LabelledFaces& faces;
+  const std::vector<SideCondition>& sides;
+  double alignment = 0;  ///< weight of the misalignment and the side conditions
+
+  /// Hessian blocks: 144 values per tet (its 12 unknowns, column-major), 81 per face, 36 per side condition.
+  std::size_t n_block_values() const {
+    return 144 * static_cast<std::size_t>(T.rows()) + 81 * faces.F.size() + 36 * sides.size();
+  }
+  int side_unknown(std::size_t c, int i) const { return 3 * (i < 3 ? sides[c].vertex : sides[c].on_plane) + i % 3; }
+  /// The unknown of entry i of tet t's block (i < 12), or of face f's block (i < 9).
+  int tet_unknown(Eigen::Index t, int i) const { return 3 * T(t, i / 3) + i % 3; }
+  int face_unknown(std::size_t f, int i) const { return 3 * faces.F[f][i / 3] + i % 3; }
+
+  double value(const Eigen::MatrixXd& X, Eigen::MatrixXd* gradient = nullptr, std::vector<double>* hessian = nullptr) const {
+    if (gradient) gradient->setZero(X.rows(), 3);
+    if (hessian) hessian->assign(n_block_values(), 0.0);
+    double E = 0;
+    for (Eigen::Index t = 0; t < T.rows(); ++t) {
+      Eigen::Matrix<double, 3, 4> P;
+      for (int k = 0; k < 4; ++k) P.col(k) = X.row(T(t, k)).transpose();
+      const Eigen::Matrix3d J = P * rest.B[t];
+      if (!(J.determinant() > 0)) return kInfinity;
+      const Eigen::Matrix3d M = J.inverse();
+      const double vol = rest.volume[t];
+      E += vol * (J.squaredNorm() + M.squaredNorm() - 6);
+      if (!gradient) continue;
+      const Eigen::Matrix<double, 3, 4> g = vol * (2 * J - 2 * M.transpose() * M * M.transpose()) * rest.B[t].transpose();
+      for (int k = 0; k < 4; ++k) gradient->row(T(t, k)) += g.col(k).transpose();
+      if (!hessian) continue;
+      // d2E/dJ2 column by column (vec is column-major), then through J = P B.
+      Eigen::Matrix<double, 9, 9> HJ;
+      for (int c = 0; c < 9; ++c) {
+        Eigen::Matrix3d dJ = Eigen::Matrix3d::Zero();
+        dJ(c % 3, c / 3) = 1;
+        const Eigen::Matrix3d dG = vol * (2 * dJ + inverse_term_change(M, dJ));
+        HJ.col(c) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(dG.data());
+      }
+      HJ = positive_part<9>(0.5 * (HJ + HJ.transpose()));
+      // vec(J) = (B^T kron I3) vec(P): entry (3 j + a) of vec(J) takes B(k, j) x (3 k + a).
+      Eigen::Matrix<double, 9, 12> D = Eigen::Matrix<double, 9, 12>::Zero();
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 4; ++k)
+          for (int a = 0; a < 3; ++a) D(3 * j + a, 3 * k + a) = rest.B[t](k, j);
+      const Eigen::Matrix<double, 12, 12> H = D.transpose() * HJ * D;
+      std::copy(H.data(), H.data() + 144, hessian->begin() + 144 * t);
+    }
+    for (std::size_t f = 0; f < faces.F.size(); ++f) {
+      const Eigen::Vector3d x0 = X.row(faces.F[f][0]), e1 = X.row(faces.F[f][1]).transpose() - x0,
+                            e2 = X.row(faces.F[f][2]).transpose() - x0;
+      const Eigen::Vector3d N = 0.5 * e1.cross(e2);
+      const double area = N.norm();
+      E += alignment * (area - N.dot(faces.axis[f]));
+      if (!gradient || !(area > 0)) continue;
+      // dN/dx for the face's vertices 0, 1, 2.
+      Eigen::Matrix<double, 3, 9> dN;
+      dN.block<3, 3>(0, 3) = -0.5 * cross_matrix(e2);
+      dN.block<3, 3>(0, 6) = 0.5 * cross_matrix(e1);
+      dN.block<3, 3>(0, 0) = -dN.block<3, 3>(0, 3) - dN.block<3, 3>(0, 6);
+      const Eigen::Vector3d n = N / area;
+      const Eigen::Matrix<double, 9, 1> g = dN.transpose() * (alignment * (n - faces.axis[f]));
+      for (int k = 0; k < 3; ++k) gradient->row(faces.F[f][k]) += g.segment<3>(3 * k).transpose();
+      if (!hessian) continue;
+      // Gauss-Newton model: the Hessian of |N| in N is (I - n n^T) / |N|.
+      const Eigen::Matrix<double, 9, 9> H =
+          dN.transpose() * (alignment / area * (Eigen::Matrix3d::Identity() - n * n.transpose())) * dN;
+      std::copy(H.data(), H.data() + 81, hessian->begin() + 144 * T.rows() + 81 * f);
+    }
+    for (std::size_t c = 0; c < sides.size(); ++c) {
+      const SideCondition& q = sides[c];
+      const double h = q.side * (X.row(q.vertex) - X.row(q.on_plane)).dot(q.normal.transpose());
+      if (!(h > 0)) continue;
+      E += alignment * h * h;
+      if (!gradient) continue;
+      const Eigen::RowVector3d g = 2 * alignment * h * q.side * q.normal.transpose();
+      gradient->row(q.vertex) += g;
+      gradient->row(q.on_plane) -= g;
+      if (!hessian) continue;
+      const Eigen::Matrix3d nn = 2 * alignment * q.normal * q.normal.transpose();
+      Eigen::Matrix<double, 6, 6> H;
+      H << nn, -nn, -nn, nn;
+      std::copy(H.data(), H.data() + 36, hessian->begin() + 144 * T.rows() + 81 * faces.F.size() + 36 * c);
+    }
+    return E;
+  }
+};
+
+/// The lower triangle of the Hessian's pattern (with its diagonal), and where every block
+/// value goes in it: assembling is then a scatter-add, without triplets to sort each step.
+struct HessianAssembly {
+  SparseMatrix A;
+  std::vector<int> slot;  ///< per block value: index into A's values, -1 above the diagonal
+  std::vector<int> diagonal;
+
+  explicit HessianAssembly(const DeformationEnergy& energy, int n) {
+    std::vector<std::pair<int, int>> entries;
+    entries.reserve(energy.n_block_values() + n);
+    for (Eigen::Index t = 0; t < energy.T.rows(); ++t)
+      for (int j = 0; j < 12; ++j)
+        for (int i = 0; i < 12; ++i) entries.emplace_back(energy.tet_unknown(t, i), energy.tet_unknown(t, j));
+    for (std::size_t f = 0; f < energy.faces.F.size(); ++f)
+      for (int j = 0; j < 9; ++j)
+        for (int i = 0; i < 9; ++i) entries.emplace_back(energy.face_unknown(f, i), energy.face_unknown(f, j));
+    for (std::size_t c = 0; c < energy.sides.size(); ++c)
+      for (int j = 0; j < 6; ++j)
+        for (int i = 0; i < 6; ++i) entries.emplace_back(energy.side_unknown(c, i), energy.side_unknown(c, j));
+    Triplets pattern;
+    for (const auto& [r, c] : entries)
+      if (r >= c) pattern.emplace_back(r, c, 0.0);
+    for (int i = 0; i < n; ++i) pattern.emplace_back(i, i, 0.0);
+    A.resize(n, n);
+    A.setFromTriplets(pattern.begin(), pattern.end());
+    A.makeCompressed();
+    const auto find = [&](int r, int c) {
+      const int* begin = A.innerIndexPtr() + A.outerIndexPtr()[c];
+      const int* end = A.innerIndexPtr() + A.outerIndexPtr()[c + 1];
+      return static_cast<int>(std::lower_bound(begin, end, r) - A.innerIndexPtr());
+    };
+    slot.reserve(entries.size());
+    for (const auto& [r, c] : entries) slot.push_back(r >= c ? find(r, c) : -1);
+    for (int i = 0; i < n; ++i) diagonal.push_back(find(i, i));
+  }
+
+  /// A = the blocks summed, plus `relative_shift` times its largest diagonal entry on the diagonal.
+  void assemble(const std::vector<double>& blocks, double relative_shift) {
+    double* values = A.valuePtr();
+    std::fill(values, values + A.nonZeros(), 0.0);
+    for (std::size_t k = 0; k < blocks.size(); ++k)
+      if (slot[k] >= 0) values[slot[k]] += blocks[k];
+    double largest = 0;
+    for (const int d : diagonal) largest = std::max(largest, values[d]);
+    for (const int d : diagonal) values[d] += relative_shift * largest;
+  }
+};
+
+/// Backtracking from the full Newton step d until E decreases enough (Armijo); X moves there and
+/// the new E is returned, or X stays and E is returned. An inverted tet makes the energy
+/// infinite, so no accepted step inverts one.
+double backtrack(const DeformationEnergy& energy, Eigen::MatrixXd& X, const Eigen::MatrixXd& d, double E, double slope) {
+  constexpr double kArmijo = 1e-4;
+  double t = 1;
+  for (int tries = 0; tries < 40; ++tries, t *= 0.5) {
+    Eigen::MatrixXd trial = X + t * d;
+    const double E_trial = energy.value(trial);
+    if (E_trial <= E + kArmijo * t * slope) {
+      X = std::move(trial);
+      return E_trial;
+    }
+  }
+  return E;
+}
+
+} // namespace
+
+Deformation polycube_deformation(const Positions& V0, const TetIndices& T, const std::vector<format::FaceLabel>& labels,
+                                 const std::vector<format::EdgeSum>& sums, int iterations) {
+  // Projected Newton steps on the energy; the weight of the misalignment and the side
+  // conditions, relative to volume / boundary area (at 1, the whole boundary folded back costs
+  // twice the volume, about what stretching every tet to twice its length along one axis costs), grows
+  // geometrically from kFirstWeight to kLastWeight over kRounds rounds.
+  constexpr double kFirstWeight = 0.1, kLastWeight = 1e3, kRegularization = 1e-8;
+  constexpr int kRounds = 5;
+  constexpr double kSettled = 1e-4;  // a round ends after a step that lowers E by less than this fraction
+  const int nv = static_cast<int>(V0.rows());
+  const AxisPatches patches = axis_patches(labels);
+  const RestTets rest = rest_tets(V0, T);
+  const LabelledFaces faces = outward_faces(V0, T, labels);
+  const std::vector<SideCondition> sides = side_conditions(faces, sums);
+  double volume = 0, area = 0;
+  for (double v : rest.volume) volume += v;
+  for (const auto& f : faces.F) area += 0.5 * (V0.row(f[1]) - V0.row(f[0])).cross(V0.row(f[2]) - V0.row(f[0])).norm();
+
+  Deformation result{V0, count_inverted(V0, T), max_plane_gap(V0, patches), 0};
+  if (!(area > 0)) return result;
+  Eigen::MatrixXd X = V0;
+  DeformationEnergy energy{T, rest, faces, sides};
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> solver;
+  solver.cholmod().print = 0;
+  HessianAssembly assembly(energy, 3 * nv);
+  solver.analyzePattern(assembly.A);
+  const int per_round = std::max(1, iterations / kRounds);
+  std::vector<double> H;
+  for (int round = 0; round < kRounds; ++round) {
+    energy.alignment = kFirstWeight * std::pow(kLastWeight / kFirstWeight, double(round) / (kRounds - 1)) * volume / area;
+    for (int it = 0; it < per_round; ++it) {
+      Eigen::MatrixXd g;
+      const double E = energy.value(X, &g, &H);
+      assembly.assemble(H, kRegularization);
+      solver.factorize(assembly.A);
+      if (solver.info() != Eigen::Success) break;
+      const Eigen::MatrixXd gt = g.transpose();
+      const Eigen::VectorXd step = -solver.solve(Eigen::Map<const Eigen::VectorXd>(gt.data(), 3 * nv));
+      const Eigen::MatrixXd d = Eigen::Map<const Eigen::MatrixXd>(step.data(), 3, nv).transpose();
+      const double slope = (d.array() * g.array()).sum();
+      if (!(slope < 0) || -slope < 1e-12 * std::abs(E)) break;
+      const double E_new = backtrack(energy, X, d, E, slope);
+      if (!(E_new < E)) break;
+      ++result.iterations;
+      if (E - E_new < kSettled * E) break;
+    }
+  }
+  result.V = X;
+  result.n_inverted = count_inverted(result.V, T);
+  result.max_gap = max_plane_gap(result.V, patches);
+  return result;
+}
+
+double deformation_energy(const Positions& V, const TetIndices& T, const std::vector<format::FaceLabel>& labels,
+                          const std::vector<format::EdgeSum>& sums, const Eigen::MatrixXd& X, double weight,
+                          Eigen::MatrixXd* gradient) {
+  const RestTets rest = rest_tets(V, T);
+  const LabelledFaces faces = outward_faces(V, T, labels);
+  const std::vector<SideCondition> sides = side_conditions(faces, sums);
+  return DeformationEnergy{T, rest, faces, sides, weight}.value(X, gradient);
+}
+
+} // namespace dihedra::apps::detail
