@@ -287,12 +287,11 @@ TEST_CASE("polycube deformation: a ball turns its boundary normals towards their
   const apps::detail::Deformation d = apps::detail::polycube_deformation(V, field.tets, field.face_labels, field.edge_sums, 100);
   const auto after = apps::normal_deviation(d.V, field.tets, field.face_labels);
   INFO("mean normal deviation " << before.mean_deg << " -> " << after.mean_deg << " deg, max " << before.max_deg << " -> "
-                                << after.max_deg << ", plane gap " << d.max_gap << ", " << d.iterations << " steps");
+                                << after.max_deg << ", " << d.iterations << " steps");
   CHECK(d.iterations > 0);
   CHECK(d.n_inverted == 0);
   CHECK(angles::tet_quality(d.V, field.tets).n_inverted == 0);
   CHECK(after.mean_deg < 0.1 * before.mean_deg);
-  CHECK(d.max_gap < 0.05);
   // Asked to, prepare_polycube starts flattening from it: VPOS is the deformation, the angles the source's.
   format::AngleField prepared = angles::angle_field_of(apps::ball_mesh(6));
   apps::PolycubeOptions o;
@@ -300,6 +299,7 @@ TEST_CASE("polycube deformation: a ball turns its boundary normals towards their
   const apps::PolycubeReport r = apps::prepare_polycube(prepared, {}, o);
   CHECK(r.deformation_iterations > 0);
   CHECK(r.deformation_inverted == 0);
+  CHECK(r.deformation_gap < 0.05);  // every patch nearly in its plane
   CHECK(apps::normal_deviation(*prepared.positions, prepared.tets, prepared.face_labels).mean_deg < 0.1 * before.mean_deg);
   CHECK((angles::dihedral_angles(*prepared.positions, prepared.tets) - prepared.angles).cwiseAbs().maxCoeff() > 0.1);
 }

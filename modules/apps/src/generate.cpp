@@ -165,10 +165,7 @@ namespace {
 
 /// Fraction of tets with non-positive volume.
 double inverted_fraction(const Positions& V, const TetIndices& T) {
-  Eigen::Index n = 0;
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    if (!(signed_volume(V, T.row(t).transpose()) > 0)) ++n;
-  return static_cast<double>(n) / static_cast<double>(T.rows());
+  return static_cast<double>(count_not_positive(V, T)) / static_cast<double>(T.rows());
 }
 
 } // namespace

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <unordered_map>
@@ -452,6 +453,23 @@ int cleanup(const Surface& s, const Positions& V, std::vector<int>& lab, const P
   return total;
 }
 
+// Largest extent of a patch along its axis over the bounding-box diagonal of V: 0 when every
+// patch lies in a plane normal to its axis, as on a polycube.
+double patch_plane_gap(const Surface& s, const Patches& P, const Positions& V) {
+  std::vector<double> lo(P.count(), std::numeric_limits<double>::infinity()), hi(P.count(), -std::numeric_limits<double>::infinity());
+  for (Eigen::Index f = 0; f < s.F.rows(); ++f) {
+    const int p = P.of_face[f], axis = axis_of(P.label[p]);
+    for (int k = 0; k < 3; ++k) {
+      lo[p] = std::min(lo[p], V(s.F(f, k), axis));
+      hi[p] = std::max(hi[p], V(s.F(f, k), axis));
+    }
+  }
+  double gap = 0;
+  for (int p = 0; p < P.count(); ++p) gap = std::max(gap, hi[p] - lo[p]);
+  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  return diagonal > 0 ? gap / diagonal : 0;
+}
+
 // Boundary edge sums from the labels: pi inside a patch, pi/2 or 3 pi/2 between two patches,
 // convex or concave as the source surface turns between them (summed over their common edges).
 std::map<Key2, double> boundary_edge_sums(const Surface& s, const Positions& V, const std::vector<int>& lab,
@@ -853,7 +871,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
                                           options.deformation_iterations);
     report.deformation_iterations = d.iterations;
     report.deformation_inverted = d.n_inverted;
-    report.deformation_gap = d.max_gap;
+    report.deformation_gap = patch_plane_gap(s, P, d.V);
     if (d.iterations > 0 && d.n_inverted == 0) field.positions = std::move(d.V);
   }
   return report;

@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "polycube_deformation.hpp"
 
-#include "polycube_checks.hpp"  // axis_of
-
 #include <dihedra/format/polycube_labels.hpp>  // axis_of_label
 
 #include <Eigen/CholmodSupport>
@@ -16,7 +14,6 @@
 #include <cmath>
 #include <map>
 #include <limits>
-#include <numeric>
 #include <utility>
 
 namespace dihedra::apps::detail {
@@ -26,45 +23,6 @@ namespace {
 using SparseMatrix = Eigen::SparseMatrix<double>;
 using Triplets = std::vector<Eigen::Triplet<double>>;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-/// The patches (connected sets of labelled triangles with one label) by axis: (vertex, patch)
-/// pairs per axis and the number of patches per axis, to measure how far each is from a plane.
-struct AxisPatches {
-  std::array<std::vector<std::pair<int, int>>, 3> pairs;
-  std::array<int, 3> n_planes{0, 0, 0};
-};
-
-int find_root(std::vector<int>& parent, int i) {
-  while (parent[i] != i) i = parent[i] = parent[parent[i]];
-  return i;
-}
-
-AxisPatches axis_patches(const std::vector<format::FaceLabel>& labels) {
-  const int nf = static_cast<int>(labels.size());
-  std::vector<int> parent(nf);
-  std::iota(parent.begin(), parent.end(), 0);
-  std::map<std::pair<int, int>, int> first_face;
-  for (int f = 0; f < nf; ++f) {
-    const int v[3] = {labels[f].a, labels[f].b, labels[f].c};
-    for (int k = 0; k < 3; ++k) {
-      const auto key = std::minmax(v[k], v[(k + 1) % 3]);
-      const auto [it, fresh] = first_face.emplace(key, f);
-      if (!fresh && labels[it->second].label == labels[f].label)
-        parent[find_root(parent, f)] = find_root(parent, it->second);
-    }
-  }
-  AxisPatches patches;
-  std::map<int, int> plane_of_root;  // patch root -> its number on its axis
-  std::map<std::pair<int, int>, char> seen;  // (vertex, root)
-  for (int f = 0; f < nf; ++f) {
-    const int root = find_root(parent, f), axis = axis_of(labels[f].label);
-    const auto [it, fresh] = plane_of_root.emplace(root, patches.n_planes[axis]);
-    if (fresh) ++patches.n_planes[axis];
-    for (int v : {labels[f].a, labels[f].b, labels[f].c})
-      if (seen.emplace(std::make_pair(v, root), 1).second) patches.pairs[axis].emplace_back(v, it->second);
-  }
-  return patches;
-}
 
 /// Per tet: the map from its four vertex values to their gradient (B = E D0^-1, 4 x 3, with
 /// E the edge differences from vertex 0) and its rest volume.
@@ -88,52 +46,17 @@ RestTets rest_tets(const Positions& V, const TetIndices& T) {
   return rest;
 }
 
-int count_inverted(const Positions& V, const TetIndices& T) {
-  int n = 0;
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    if (!(signed_volume(V, T.row(t).transpose()) > 0)) ++n;
-  return n;
-}
-
-double max_plane_gap(const Positions& V, const AxisPatches& patches) {
-  double gap = 0;
-  for (int axis = 0; axis < 3; ++axis) {
-    std::vector<double> lo(patches.n_planes[axis], 1e300), hi(patches.n_planes[axis], -1e300);
-    for (const auto& [v, p] : patches.pairs[axis]) {
-      lo[p] = std::min(lo[p], V(v, axis));
-      hi[p] = std::max(hi[p], V(v, axis));
-    }
-    for (int p = 0; p < patches.n_planes[axis]; ++p) gap = std::max(gap, hi[p] - lo[p]);
-  }
-  const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
-  return diagonal > 0 ? gap / diagonal : 0;
-}
-
-/// Boundary triangles oriented outward (the fourth vertex of their tet behind them), with the
+/// The labelled boundary triangles (oriented outward, as boundary_faces orients them), with the
 /// axis direction of their label.
 struct LabelledFaces {
   std::vector<Eigen::Vector3i> F;
   std::vector<Eigen::Vector3d> axis;
 };
 
-LabelledFaces outward_faces(const Positions& V, const TetIndices& T, const std::vector<format::FaceLabel>& labels) {
-  std::map<std::array<int, 3>, int> opposite;
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 4; ++k) {
-      std::array<int, 3> f{T(t, (k + 1) % 4), T(t, (k + 2) % 4), T(t, (k + 3) % 4)};
-      std::sort(f.begin(), f.end());
-      opposite[f] = T(t, k);
-    }
+LabelledFaces labelled_faces(const std::vector<format::FaceLabel>& labels) {
   LabelledFaces faces;
   for (const auto& l : labels) {
-    std::array<int, 3> key{l.a, l.b, l.c};
-    std::sort(key.begin(), key.end());
-    const auto it = opposite.find(key);
-    if (it == opposite.end()) continue;
-    Eigen::Vector3i f(l.a, l.b, l.c);
-    const Eigen::Vector3d a = V.row(l.a), n = (V.row(l.b) - V.row(l.a)).cross(V.row(l.c) - V.row(l.a));
-    if (n.dot(V.row(it->second).transpose() - a) > 0) std::swap(f[1], f[2]);
-    faces.F.push_back(f);
+    faces.F.emplace_back(l.a, l.b, l.c);
     faces.axis.push_back(format::axis_of_label(l.label));
   }
   return faces;
@@ -365,15 +288,14 @@ Deformation polycube_deformation(const Positions& V0, const TetIndices& T, const
   constexpr int kRounds = 5;
   constexpr double kSettled = 1e-4;  // a round ends after a step that lowers E by less than this fraction
   const int nv = static_cast<int>(V0.rows());
-  const AxisPatches patches = axis_patches(labels);
   const RestTets rest = rest_tets(V0, T);
-  const LabelledFaces faces = outward_faces(V0, T, labels);
+  const LabelledFaces faces = labelled_faces(labels);
   const std::vector<SideCondition> sides = side_conditions(faces, sums);
   double volume = 0, area = 0;
   for (double v : rest.volume) volume += v;
   for (const auto& f : faces.F) area += 0.5 * (V0.row(f[1]) - V0.row(f[0])).cross(V0.row(f[2]) - V0.row(f[0])).norm();
 
-  Deformation result{V0, count_inverted(V0, T), max_plane_gap(V0, patches), 0};
+  Deformation result{V0, count_not_positive(V0, T), 0};
   if (!(area > 0)) return result;
   Eigen::MatrixXd X = V0;
   DeformationEnergy energy{T, rest, faces, sides};
@@ -403,8 +325,7 @@ Deformation polycube_deformation(const Positions& V0, const TetIndices& T, const
     }
   }
   result.V = X;
-  result.n_inverted = count_inverted(result.V, T);
-  result.max_gap = max_plane_gap(result.V, patches);
+  result.n_inverted = count_not_positive(result.V, T);
   return result;
 }
 
@@ -412,7 +333,7 @@ double deformation_energy(const Positions& V, const TetIndices& T, const std::ve
                           const std::vector<format::EdgeSum>& sums, const Eigen::MatrixXd& X, double weight,
                           Eigen::MatrixXd* gradient) {
   const RestTets rest = rest_tets(V, T);
-  const LabelledFaces faces = outward_faces(V, T, labels);
+  const LabelledFaces faces = labelled_faces(labels);
   const std::vector<SideCondition> sides = side_conditions(faces, sums);
   return DeformationEnergy{T, rest, faces, sides, weight}.value(X, gradient);
 }

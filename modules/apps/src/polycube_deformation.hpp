@@ -14,7 +14,6 @@ namespace dihedra::apps::detail {
 struct Deformation {
   Positions V;
   int n_inverted = 0;    ///< tets of V that are inverted or flat
-  double max_gap = 0;    ///< largest distance of a patch vertex from its patch's plane, over the bbox diagonal
   int iterations = 0;
 };
 
@@ -24,6 +23,8 @@ struct Deformation {
 /// prescribe (pi/2, 3 pi/2): projected Newton steps on deformation_energy from V, with the
 /// weight growing over rounds. Every iterate is an immersion (the energy is infinite for an
 /// inverted tet and the line search only accepts decreases); at most `iterations` steps.
+/// `labels`: boundary triangles oriented outward, as prepare_polycube writes them (in the
+/// orientation of boundary_faces).
 [[nodiscard]] Deformation polycube_deformation(const Positions& V, const TetIndices& T,
                                                const std::vector<format::FaceLabel>& labels,
                                                const std::vector<format::EdgeSum>& sums, int iterations);

@@ -42,6 +42,13 @@ double signed_volume(const Positions& V, const Eigen::Vector4i& tet) {
   return (b - a).cross(c - a).dot(d - a) / 6.0;
 }
 
+int count_not_positive(const Positions& V, const TetIndices& T) {
+  int n = 0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    if (!(signed_volume(V, T.row(t).transpose()) > 0)) ++n;
+  return n;
+}
+
 bool orient_majority_positive(const Positions& V, TetIndices& T) {
   Eigen::Index negative = 0;
   for (Eigen::Index t = 0; t < T.rows(); ++t)

@@ -86,9 +86,7 @@ std::string PositionSpace::unusable(const Problem& problem, const Positions& V) 
   if (problem.has_singular_interior_edge())
     return "an interior edge is prescribed a sum other than 2 pi (no immersion has it)";
   const auto& T = problem.field().tets;
-  int inverted = 0;
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    if (!(signed_volume(V, T.row(t).transpose()) > 0)) ++inverted;
+  const int inverted = count_not_positive(V, T);
   if (inverted > 0) return fmt::format("VPOS has {} inverted or flat tets", inverted);
   return "";
 }

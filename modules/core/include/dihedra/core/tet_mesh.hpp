@@ -46,6 +46,9 @@ TriIndices boundary_faces(const TetIndices& T,
 /// Signed volume of tet (a,b,c,d): dot(cross(b-a, c-a), d-a) / 6.
 double signed_volume(const Positions& V, const Eigen::Vector4i& tet);
 
+/// The tets whose signed volume is not positive: inverted, flat, or not finite.
+int count_not_positive(const Positions& V, const TetIndices& T);
+
 /// Some sources orient every tet the other way (the untangling benchmarks of shared/data:
 /// det < 0 at rest). When more than half of the tets have negative volume, swap the last two
 /// vertices of every tet so that the majority is positive; a tangled mesh keeps its minority of
