@@ -41,12 +41,14 @@ struct GroupProblem {
 };
 
 constexpr std::size_t kBoundPayload = 8;  // bnds: theta_b f64
+constexpr std::size_t kMoveRecord = 32;   // pmov: vertex u64, position f64[3]
 
-enum class QKind { CONN, QANG, bnds, hist, END, unknown };
+enum class QKind { CONN, QANG, bnds, pmov, hist, END, unknown };
 QKind qkind_of(std::string_view tag) {
   if (tag == "CONN") return QKind::CONN;
   if (tag == "QANG") return QKind::QANG;
   if (tag == "bnds") return QKind::bnds;
+  if (tag == "pmov") return QKind::pmov;
   if (tag == "hist") return QKind::hist;
   if (tag == "END ") return QKind::END;
   return QKind::unknown;
@@ -165,6 +167,32 @@ Bytes bound_payload(double theta_b) {
   return b;
 }
 
+Bytes moves_payload(const std::vector<VertexMove>& moves) {
+  Bytes b;
+  put_u64(b, moves.size());
+  for (const VertexMove& m : moves) {
+    put_u64(b, m.vertex);
+    put_f64_array(b, m.position.data(), 3);
+  }
+  return b;
+}
+
+/// The rules of chunk pmov (DAFQ.md 6.4), with the index of the record that breaks one.
+std::optional<GroupProblem> moves_problem(const std::vector<VertexMove>& moves, std::uint64_t n_vertices) {
+  if (moves.empty()) return GroupProblem{0, "count is 0 (the chunk is written only with moves)"};
+  for (std::size_t i = 0; i < moves.size(); ++i) {
+    const std::uint64_t at = 8 + kMoveRecord * i;
+    if (moves[i].vertex >= n_vertices)
+      return GroupProblem{at, fmt::format("move {}: vertex {} is not below n_vertices = {}", i, moves[i].vertex, n_vertices)};
+    if (i && moves[i].vertex <= moves[i - 1].vertex)
+      return GroupProblem{at, fmt::format("move {}: vertex {} does not follow vertex {} (ids must ascend)", i, moves[i].vertex, moves[i - 1].vertex)};
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(moves[i].position[static_cast<std::size_t>(k)]))
+        return GroupProblem{at + 8 + 8 * static_cast<std::uint64_t>(k), fmt::format("move {}: coordinate {} is not finite", i, k)};
+  }
+  return std::nullopt;
+}
+
 Bytes hist_payload(const std::vector<std::string>& lines) {
   Bytes b;
   for (std::size_t i = 0; i < lines.size(); ++i) {
@@ -189,6 +217,10 @@ void validate(const CompressedField& f, const std::string& name) {
     if (auto p = group_problem(f.groups[i], f.n_tets)) bad(fmt::format("QANG group {}: {}", i, p->text));
   if (f.theta_bound)
     if (auto p = check_theta_bound(*f.theta_bound)) bad("bnds: " + p->text);
+  if (!f.vertex_moves.empty()) {
+    if (required_major(f) < 2) bad("pmov: vertex moves need a placement group (coding 2)");
+    if (auto p = moves_problem(f.vertex_moves, f.n_vertices)) bad("pmov: " + p->text);
+  }
   for (const auto& line : f.provenance)
     if (line.find('\n') != std::string::npos) bad("a provenance line contains a line feed");
   for (const auto& c : f.unknown_chunks)
@@ -210,6 +242,11 @@ CompressedSize compressed_size(const CompressedField& f) {
   if (f.theta_bound) {
     s.geometry += kBoundPayload;
     s.total += framed(kBoundPayload);
+  }
+  if (!f.vertex_moves.empty()) {
+    const std::uint64_t p = 8 + kMoveRecord * f.vertex_moves.size();
+    s.geometry += p;
+    s.total += framed(p);
   }
   if (!f.provenance.empty()) s.total += framed(hist_payload(f.provenance).size());
   for (const auto& c : f.unknown_chunks) s.total += framed(c.payload.size());
@@ -245,6 +282,7 @@ void write_compressed_field(std::ostream& out, const CompressedField& f, const s
   chunk("CONN", conn_payload(f));
   for (const auto& g : f.groups) chunk("QANG", group_payload(g));
   if (f.theta_bound) chunk("bnds", bound_payload(*f.theta_bound));
+  if (!f.vertex_moves.empty()) chunk("pmov", moves_payload(f.vertex_moves));
   if (!f.provenance.empty()) chunk("hist", hist_payload(f.provenance));
   for (const auto& c : f.unknown_chunks) chunk(c.tag, c.payload);
   Bytes end;
@@ -276,7 +314,7 @@ public:
   CompressedField read() {
     CompressedField f;
     const Bytes header = read_header(f);
-    bool seen_conn = false, seen_hist = false, seen_bnds = false;
+    bool seen_conn = false, seen_hist = false, seen_bnds = false, seen_pmov = false;
     std::uint32_t n_chunks = 0;
     for (;;) {
       const std::uint64_t start = pos_;
@@ -289,7 +327,8 @@ public:
       const QKind kind = qkind_of(tag);
       if (kind == QKind::unknown && is_critical(tag))
         fail(start, fmt::format("unknown critical chunk {} (upper-case first letter): written by a newer writer", tag));
-      if ((kind == QKind::CONN && seen_conn) || (kind == QKind::hist && seen_hist) || (kind == QKind::bnds && seen_bnds))
+      if ((kind == QKind::CONN && seen_conn) || (kind == QKind::hist && seen_hist) || (kind == QKind::bnds && seen_bnds) ||
+          (kind == QKind::pmov && seen_pmov))
         fail(start, fmt::format("duplicate chunk {}", tag));
       if (kind == QKind::QANG && f.groups.size() == kMaxGroups) fail(start, fmt::format("more than {} QANG chunks", kMaxGroups));
       const std::uint64_t size = get_u64(head + kOffPayloadSize);
@@ -310,11 +349,13 @@ public:
           if (auto p = check_theta_bound(*f.theta_bound)) fail(payload_start, "chunk bnds: " + p->text);
           seen_bnds = true;
           break;
+        case QKind::pmov: decode_moves(payload, payload_start, f); seen_pmov = true; break;
         case QKind::unknown: f.unknown_chunks.push_back({tag, std::move(payload)}); break;
         case QKind::END:
           check_end(payload, payload_start, header, n_chunks);
           if (!seen_conn) fail(start, "missing required chunk CONN");
           if (auto p = groups_problem(f.groups)) fail(start, *p);
+          if (!f.vertex_moves.empty() && major_ < 2) fail(start, "chunk pmov: vertex moves need format version 2.x (placement coding); this file says 1.x");
           return f;
       }
       ++n_chunks;
@@ -373,6 +414,11 @@ private:
       }
       case QKind::bnds:
         if (size != kBoundPayload) return fmt::format("payload_size {} is not {}", size, kBoundPayload);
+        return std::nullopt;
+      case QKind::pmov:
+        // A count (u64) and 32-byte records; the count is checked against the size once read.
+        if (size < 8 + kMoveRecord || (size - 8) % kMoveRecord != 0 || size > 8 + kMoveRecord * kImplMaxCount)
+          return fmt::format("payload_size {} is not 8 + 32 x count with count in [1, {}]", size, kImplMaxCount);
         return std::nullopt;
       case QKind::hist:
         if (size > kMaxHistBytes) return fmt::format("payload_size {} exceeds the limit {} bytes", size, kMaxHistBytes);
@@ -452,6 +498,19 @@ private:
     return g;
   }
 
+  void decode_moves(const Bytes& b, std::uint64_t at, CompressedField& f) const {
+    const std::uint64_t count = get_u64(b.data());
+    if (count != (b.size() - 8) / kMoveRecord)
+      fail(at, fmt::format("chunk pmov: count {} does not match payload_size {} (8 + 32 x count)", count, b.size()));
+    f.vertex_moves.resize(count);
+    for (std::uint64_t i = 0; i < count; ++i) {
+      const std::uint8_t* r = b.data() + 8 + kMoveRecord * i;
+      f.vertex_moves[i].vertex = get_u64(r);
+      get_f64_array(r + 8, 3, f.vertex_moves[i].position.data());
+    }
+    if (auto p = moves_problem(f.vertex_moves, f.n_vertices)) fail(at + p->byte, "chunk pmov: " + p->text);
+  }
+
   static void decode_hist(const Bytes& b, CompressedField& f) {
     std::string line;
     for (std::uint8_t c : b) {
@@ -481,7 +540,7 @@ std::uint16_t required_major(const CompressedField& f) {
   return placement ? 2 : 1;
 }
 
-std::uint16_t required_minor(const CompressedField& f) { return f.theta_bound ? 1 : 0; }
+std::uint16_t required_minor(const CompressedField& f) { return !f.vertex_moves.empty() ? 2 : f.theta_bound ? 1 : 0; }
 
 CompressedField read_compressed_field(std::istream& in, const std::string& name) { return CompressedReader(in, name).read(); }
 

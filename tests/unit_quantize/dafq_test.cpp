@@ -36,6 +36,16 @@ format::CompressedField sample(bool two_groups) {
   return q.file;
 }
 
+/// A placement-coded field (2.x) with two vertex moves (chunk pmov, minor 2).
+format::CompressedField sample_placed() {
+  apps::QuantizeOptions o;
+  o.bits = 4;
+  o.placement = true;
+  auto q = apps::quantize(angles::angle_field_of(test::cube_mesh(2, 0.2, 1)), o);
+  q.file.vertex_moves = {{1, {0.25, 0.5, 0.75}}, {4, {1.0, -0.5, 0.125}}};
+  return q.file;
+}
+
 Bytes to_bytes(const format::CompressedField& f) {
   std::ostringstream out;
   format::write_compressed_field(out, f, "mem");
@@ -81,6 +91,7 @@ void require_equal(const format::CompressedField& a, const format::CompressedFie
     CHECK(x.stream == y.stream);
   }
   CHECK(a.theta_bound == b.theta_bound);
+  CHECK(a.vertex_moves == b.vertex_moves);
   CHECK(a.provenance == b.provenance);
   REQUIRE(a.unknown_chunks.size() == b.unknown_chunks.size());
   for (std::size_t i = 0; i < a.unknown_chunks.size(); ++i) CHECK(a.unknown_chunks[i].payload == b.unknown_chunks[i].payload);
@@ -89,8 +100,8 @@ void require_equal(const format::CompressedField& a, const format::CompressedFie
 } // namespace
 
 TEST_CASE("dafq: write then read gives the same field and the same bytes") {
-  for (const bool two : {false, true}) {
-    const format::CompressedField f = sample(two);
+  for (const int kind : {0, 1, 2}) {
+    const format::CompressedField f = kind == 2 ? sample_placed() : sample(kind == 1);
     const Bytes bytes = to_bytes(f);
     const format::CompressedField back = from_bytes(bytes);
     require_equal(f, back);
@@ -132,16 +143,16 @@ TEST_CASE("dafq: header and chunks follow the byte tables of the spec") {
 }
 
 TEST_CASE("dafq: truncation at every byte is rejected") {
-  const Bytes good = to_bytes(sample(true));
-  for (std::size_t n = 0; n < good.size(); ++n) {
-    const std::string m = error_of(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
-    CHECK_MESSAGE(m.find(n == 0 ? "empty input" : "truncated") != std::string::npos, "cut at " << n << ": " << m);
-  }
+  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed())})
+    for (std::size_t n = 0; n < good.size(); ++n) {
+      const std::string m = error_of(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
+      CHECK_MESSAGE(m.find(n == 0 ? "empty input" : "truncated") != std::string::npos, "cut at " << n << ": " << m);
+    }
 }
 
 TEST_CASE("dafq: every single byte flip is rejected") {
-  const Bytes good = to_bytes(sample(true));
   int flips = 0;
+  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed())})
   for (std::size_t i = 0; i < good.size(); ++i)
     for (const std::uint8_t mask : {0x01, 0x80, 0xFF}) {
       Bytes bad = good;
@@ -149,7 +160,47 @@ TEST_CASE("dafq: every single byte flip is rejected") {
       CHECK_MESSAGE(!error_of(bad).empty(), "flip of byte " << i << " mask " << int(mask) << " was accepted");
       ++flips;
     }
-  MESSAGE(flips << " flips of " << good.size() << " bytes rejected");
+  MESSAGE(flips << " flips rejected");
+}
+
+TEST_CASE("dafq: vertex moves (chunk pmov) follow their rules and reach the decoded positions") {
+  const format::CompressedField f = sample_placed();
+  const Bytes b = to_bytes(f);
+  CHECK(b[8] == 2);
+  CHECK(b[10] == 2);  // minor 2: pmov
+  // The decoder applies the moves after placement decoding.
+  const format::AngleField decoded = apps::dequantize(from_bytes(b), "mem");
+  REQUIRE(decoded.positions.has_value());
+  CHECK(decoded.positions->row(1) == Eigen::RowVector3d(0.25, 0.5, 0.75));
+  CHECK(decoded.positions->row(4) == Eigen::RowVector3d(1.0, -0.5, 0.125));
+  // validate() names each broken rule.
+  const auto refused = [&](auto&& change, const char* what) {
+    format::CompressedField g = f;
+    change(g);
+    CHECK_THROWS_WITH_AS(format::validate(g, "mem"), doctest::Contains(what), InvalidInput);
+  };
+  refused([](auto& g) { g.vertex_moves[1].vertex = 1; }, "ids must ascend");
+  refused([](auto& g) { g.vertex_moves[1].vertex = g.n_vertices; }, "is not below n_vertices");
+  refused([](auto& g) { g.vertex_moves[0].position[2] = std::nan(""); }, "not finite");
+  refused([](auto& g) {
+    apps::QuantizeOptions o;
+    o.bits = 4;
+    g.groups = apps::quantize(angles::angle_field_of(test::cube_mesh(2, 0.2, 1)), o).file.groups;
+  }, "need a placement group");
+  // The reader: a count that does not match the payload, behind a valid CRC.
+  format::CompressedField g = f;
+  g.unknown_chunks.clear();
+  Bytes bad = to_bytes(g);
+  const std::size_t at = [&] {
+    for (std::size_t p = 32;; p += 16 + u64_at(bad, p + 8) + (8 - u64_at(bad, p + 8) % 8) % 8)
+      if (std::string(bad.begin() + static_cast<std::ptrdiff_t>(p), bad.begin() + static_cast<std::ptrdiff_t>(p + 4)) == "pmov") return p;
+  }();
+  bad[at + 16] = 3;  // count 3 in a payload of 2 records
+  uLong crc = crc32(0, bad.data() + at, 4);
+  crc = crc32(crc, bad.data() + at + 8, 8);
+  crc = crc32(crc, bad.data() + at + 16, static_cast<uInt>(u64_at(bad, at + 8)));
+  for (int i = 0; i < 4; ++i) bad[at + 4 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
+  CHECK(error_of(bad).find("chunk pmov: count 3 does not match") != std::string::npos);
 }
 
 TEST_CASE("dafq: damaged streams behind valid CRCs are rejected") {

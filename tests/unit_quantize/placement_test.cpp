@@ -157,3 +157,78 @@ TEST_CASE("placement: refused options and damaged streams") {
   bad.groups[0].n_indices += 3;
   CHECK_THROWS_WITH_AS((void)apps::dequantize(bad, "mem"), doctest::Contains("indices"), FormatError);
 }
+
+namespace {
+
+/// Whether every interior edge of P's wheels sums to 2 pi (each wheel wound once).
+bool wound_once(const TetIndices& T, const Positions& P) {
+  const angles::Topology topo = angles::build_topology(T, static_cast<int>(P.rows()));
+  const DihedralAngles theta = angles::dihedral_angles(P, T);
+  for (int e = 0; e < topo.n_edges(); ++e) {
+    if (topo.edge_on_boundary[static_cast<std::size_t>(e)]) continue;
+    double sum = 0;
+    for (int k = topo.wheel_offsets[static_cast<std::size_t>(e)]; k < topo.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k)
+      sum += theta(topo.wheel[static_cast<std::size_t>(k)].tet, topo.wheel[static_cast<std::size_t>(k)].column);
+    if (std::abs(sum - 2 * std::numbers::pi) > 1e-6) return false;
+  }
+  return true;
+}
+
+} // namespace
+
+TEST_CASE("placement repair: inverted tets are mended by moving few vertices, every wheel wound once") {
+  const TetMesh mesh = test::cube_mesh(6, 0.2, 11);
+  const angles::Topology topo = angles::build_topology(mesh.T, static_cast<int>(mesh.V.rows()));
+  // A decoded mesh: the source, drifted by a smooth shift (the repair starts freed vertices
+  // from their source positions plus that drift), with two interior vertices thrown through
+  // their neighbours, inverting their tets.
+  Positions P = mesh.V;
+  for (Eigen::Index v = 0; v < P.rows(); ++v) P.row(v) += 0.01 * Eigen::RowVector3d(std::sin(3 * P(v, 1)), P(v, 2), 0);
+  std::vector<int> interior;
+  for (int v = 0; v < P.rows(); ++v)
+    if (!topo.vertex_on_boundary[static_cast<std::size_t>(v)]) interior.push_back(v);
+  REQUIRE(interior.size() > 20);
+  P.row(interior[3]) += Eigen::RowVector3d(0.4, 0.3, -0.2);
+  P.row(interior[17]) -= Eigen::RowVector3d(0.3, 0.3, 0.3);
+  const int n_inverted = angles::tet_quality(P, mesh.T).n_inverted;
+  REQUIRE(n_inverted > 0);
+  const Positions tangled = P;
+  bool fell_back = true;
+  const std::vector<format::VertexMove> moves = apps::detail::repair_placement(mesh.T, topo, mesh.V, P, &fell_back);
+  MESSAGE(n_inverted << " tets inverted: " << moves.size() << " of " << P.rows() << " vertices moved");
+  CHECK_FALSE(fell_back);
+  CHECK(angles::tet_quality(P, mesh.T).n_inverted == 0);
+  CHECK(wound_once(mesh.T, P));
+  CHECK(!moves.empty());
+  CHECK(moves.size() < static_cast<std::size_t>(P.rows()) / 4);
+  for (std::size_t i = 1; i < moves.size(); ++i) CHECK(moves[i].vertex > moves[i - 1].vertex);
+  // The moves are what the decoder applies: the tangled positions plus the moves give P.
+  Positions applied = tangled;
+  apps::detail::apply_moves(moves, applied, "mem");
+  CHECK(applied == P);
+  CHECK_THROWS_WITH_AS(apps::detail::apply_moves({{static_cast<std::uint64_t>(P.rows()), {0, 0, 0}}}, applied, "mem"),
+                       doctest::Contains("vertex"), FormatError);
+}
+
+TEST_CASE("placement repair: coarse placement of a jittered cube decodes without inverted tets, through pmov") {
+  // At 2 and 3 bits some vertices of a strongly jittered cube have no position that keeps their
+  // tets positive; the repair mends them, and the file carries the moves (version 2.2).
+  int repaired = 0;
+  for (const unsigned seed : {1u, 2u, 3u})
+    for (const int bits : {2, 3}) {
+      const TetMesh mesh = test::cube_mesh(5, 0.35, seed);
+      const apps::Quantized q = apps::quantize(angles::angle_field_of(mesh), placement(bits));
+      CHECK(q.report.n_inverted_decoded == 0);
+      CHECK_FALSE(q.report.repair_fell_back);
+      const format::AngleField decoded = decoded_from_bytes(q.file);
+      REQUIRE(decoded.positions.has_value());
+      CHECK(angles::tet_quality(*decoded.positions, decoded.tets).n_inverted == 0);
+      CHECK(wound_once(decoded.tets, *decoded.positions));
+      if (q.report.n_moved_vertices == 0) continue;
+      ++repaired;
+      CHECK(q.file.vertex_moves.size() == q.report.n_moved_vertices);
+      CHECK(bytes_of(q.file)[10] == 2);  // minor 2: the chunk pmov
+    }
+  MESSAGE(repaired << " of 6 encodings needed the repair");
+  CHECK(repaired > 0);
+}

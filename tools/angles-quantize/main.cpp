@@ -22,9 +22,11 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   if (r.reordered) cli::note("tets coded in traversal order: the decoded field lists the same tets in another order");
   if (r.placement) cli::note("placement coding: {} of {} vertices sent raw (first tets of components, and vertices no candidate kept positive)",
                              r.n_raw_vertices, r.n_vertices);
+  if (r.n_moved_vertices > 0)
+    cli::note("placement coding: {} vertices moved after decoding (chunk pmov, 256 bits each) so that no decoded tet is inverted{}",
+              r.n_moved_vertices, r.repair_fell_back ? " - the repair fell back to the source positions of every vertex: use more bits" : "");
   if (r.n_inverted_decoded > 0)
-    cli::warn("placement coding at {} bits leaves {} decoded tets inverted (their angles are not consistent): use more bits", o.bits,
-              r.n_inverted_decoded);
+    cli::warn("placement coding leaves {} decoded tets inverted, as the source positions (vpos) have them", r.n_inverted_decoded);
   if (r.theta_bound)
     cli::note("flattening bound {:.4g} rad ({:.4g} deg) stored for the decoder (chunk bnds): 90% of the sharpest source angle, or the field's BNDS",
               *r.theta_bound, *r.theta_bound * kDeg);
@@ -45,6 +47,8 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   s.set("shaped", V{r.shaped});
   s.set("placement", V{r.placement});
   s.set("raw_vertices", V{static_cast<long long>(r.n_raw_vertices)});
+  s.set("moved_vertices", V{static_cast<long long>(r.n_moved_vertices)});
+  s.set("repair_fell_back", V{r.repair_fell_back});
   s.set("inverted_decoded", V{static_cast<long long>(r.n_inverted_decoded)});
   if (r.theta_bound) s.set("theta_bound", V{*r.theta_bound});
   s.set("options.rate_weight", V{o.rate_weight});

@@ -293,12 +293,16 @@ QuantizeReport report_of(const format::CompressedField& f, const std::vector<Gro
 /// to 0.0055 deg) decoded from 8 bits did not flatten at all (822 tets inverted), and
 /// hand_tetgen_7k (0.16 deg) kept an error of 1.05 deg rms whatever the bits; with the lowered
 /// bound they flatten to 0.086 and 0.077 deg rms, 0 inverted. None when it is the default.
-std::optional<double> flattening_bound(const format::AngleField& field) {
-  const double base = field.theta_bound.value_or(flatten::kDefaultThetaBound);
-  if (field.angles.size() == 0) return field.theta_bound;
-  const double sharpest = std::min(field.angles.minCoeff(), std::numbers::pi - field.angles.maxCoeff());
+/// Placement coding passes the decoded angles, which are an immersion's: inside the bound,
+/// flattening has nothing to do (its repaired or coarsely placed tets may be sharper than any
+/// source tet; with the source's bound, flattening pushed them out and lost the immersion:
+/// screw_polyfem_6k at 6 bits, 278 tets inverted).
+std::optional<double> flattening_bound(const DihedralAngles& angles, std::optional<double> given) {
+  const double base = given.value_or(flatten::kDefaultThetaBound);
+  if (angles.size() == 0) return given;
+  const double sharpest = std::min(angles.minCoeff(), std::numbers::pi - angles.maxCoeff());
   const double bound = detail::bound_inside(sharpest, base);
-  if (!field.theta_bound && bound >= base) return std::nullopt;
+  if (!given && bound >= base) return std::nullopt;
   return bound;
 }
 
@@ -307,7 +311,7 @@ std::optional<double> flattening_bound(const format::AngleField& field) {
 /// the source: not kept.
 format::CompressedField container_of(const format::AngleField& field) {
   format::CompressedField f;
-  f.theta_bound = flattening_bound(field);
+  f.theta_bound = flattening_bound(field.angles, field.theta_bound);
   f.n_vertices = field.n_vertices;
   f.n_tets = static_cast<std::uint64_t>(field.tets.rows());
   f.connectivity = detail::encode_tets(field.tets);
@@ -349,9 +353,12 @@ Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& 
   format::CompressedField& f = out.file;
   f = container_of(field);
   detail::PlacementStats stats;
-  f.groups.push_back(detail::encode_placement(field.tets, topo, *field.positions, o.bits, &stats));
+  detail::PlacementCode code = detail::encode_placement(field.tets, topo, *field.positions, o.bits, &stats);
+  f.groups.push_back(std::move(code.group));
+  f.vertex_moves = std::move(code.moves);
   const Positions& decoded_positions = stats.decoded;  // the encoder ran the decoder's arithmetic
   const DihedralAngles decoded_angles = angles::dihedral_angles(decoded_positions, field.tets);
+  f.theta_bound = flattening_bound(decoded_angles, f.theta_bound);
   const std::vector<double> decoded(decoded_angles.data(), decoded_angles.data() + decoded_angles.size());
   GroupSlots all;
   all.members.resize(decoded.size());
@@ -360,6 +367,8 @@ Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& 
   out.report.groups[0].n_coded = f.groups[0].n_indices;
   out.report.placement = true;
   out.report.n_raw_vertices = stats.n_escaped + stats.n_seed_vertices;
+  out.report.n_moved_vertices = stats.n_moved;
+  out.report.repair_fell_back = stats.repair_fell_back;
   out.report.n_inverted_decoded = static_cast<std::uint64_t>(angles::tet_quality(decoded_positions, field.tets).n_inverted);
   return out;
 }
@@ -395,7 +404,8 @@ format::AngleField dequantize(const format::CompressedField& file, const std::st
   field.provenance = file.provenance;
   field.theta_bound = file.theta_bound;
   if (file.groups.size() == 1 && file.groups[0].coding == format::IndexCoding::placement) {
-    const Positions decoded = detail::decode_placement(file.groups[0], field.tets, topo, name + ": chunk QANG (placement)");
+    Positions decoded = detail::decode_placement(file.groups[0], field.tets, topo, name + ": chunk QANG (placement)");
+    detail::apply_moves(file.vertex_moves, decoded, name + ": chunk pmov");
     field.angles = angles::dihedral_angles(decoded, field.tets);
     field.positions = decoded;  // an immersion of the decoded angles: flattening starts (and, consistent, ends) there
     return field;

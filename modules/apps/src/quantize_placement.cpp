@@ -9,6 +9,7 @@
 
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/flatten/flatten.hpp>
+#include <dihedra/flatten/untangle.hpp>
 #include <dihedra/apps/quantize.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
@@ -21,6 +22,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -73,6 +76,56 @@ constexpr double kMinNormalizedVolume = 1e-6;
 /// boundary edges by 1 or more.
 constexpr int kContexts = 5;
 
+/// The tets of each vertex (CSR), ascending.
+struct VertexTets {
+  std::vector<int> offsets, tets;
+  VertexTets(const TetIndices& T, int n_vertices) : offsets(static_cast<std::size_t>(n_vertices) + 1, 0) {
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      for (int i = 0; i < 4; ++i) ++offsets[static_cast<std::size_t>(T(t, i)) + 1];
+    for (std::size_t v = 0; v + 1 < offsets.size(); ++v) offsets[v + 1] += offsets[v];
+    tets.resize(static_cast<std::size_t>(offsets.back()));
+    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      for (int i = 0; i < 4; ++i) tets[static_cast<std::size_t>(fill[static_cast<std::size_t>(T(t, i))]++)] = static_cast<int>(t);
+  }
+  std::span<const int> of(int v) const {
+    return {tets.data() + offsets[static_cast<std::size_t>(v)], tets.data() + offsets[static_cast<std::size_t>(v) + 1]};
+  }
+};
+
+/// The half-space g . x + c >= margin of the positions x of local vertex `at` of a tet whose
+/// other corners are q: the tet's volume is linear in x. The margin, 1e-3 |g|^1.5 (|g| is a
+/// third of the opposite face's area), keeps the tet clear of flat at its own scale.
+struct HalfSpace {
+  Vec g;
+  double c = 0, margin = 0;
+};
+std::optional<HalfSpace> positive_half_space(std::array<Vec, 4> q, int at) {
+  const auto volume = [&](const Vec& x) {
+    q[static_cast<std::size_t>(at)] = x;
+    return (q[1] - q[0]).cross(q[2] - q[0]).dot(q[3] - q[0]) / 6;
+  };
+  const double c = volume(Vec::Zero());
+  const Vec g(volume(Vec::UnitX()) - c, volume(Vec::UnitY()) - c, volume(Vec::UnitZ()) - c);
+  if (!(g.norm() > 0)) return std::nullopt;
+  return HalfSpace{g, c, 1e-3 * std::pow(g.norm(), 1.5)};
+}
+
+/// Cyclic projection of x onto the half-spaces (at most `sweeps` sweeps); whether it ended
+/// inside every one.
+bool project_into(const std::vector<HalfSpace>& spaces, Vec& x, int sweeps) {
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    bool moved = false;
+    for (const HalfSpace& h : spaces)
+      if (const double gap = h.g.dot(x) + h.c - h.margin; gap < 0) {
+        x -= 1.01 * gap / h.g.squaredNorm() * h.g;
+        moved = true;
+      }
+    if (!moved) return true;
+  }
+  return false;
+}
+
 /// The state that encoder and decoder share: decoded positions, which vertices are known, and
 /// per edge the sum of the angles of its completed tets (tets whose four vertices are known).
 class Placer {
@@ -80,16 +133,8 @@ public:
   Placer(const TetIndices& T, const angles::Topology& topo, const std::vector<double>& codebook)
       : T_(T), topo_(topo), codebook_(codebook), P_(Positions::Zero(topo.n_vertices, 3)),
         known_(static_cast<std::size_t>(topo.n_vertices), 0), complete_(static_cast<std::size_t>(T.rows()), 0),
-        edge_sum_(static_cast<std::size_t>(topo.n_edges()), 0.0), edge_done_(static_cast<std::size_t>(topo.n_edges()), 0) {
-    vertex_tets_offsets_.assign(static_cast<std::size_t>(topo.n_vertices) + 1, 0);
-    for (Eigen::Index t = 0; t < T.rows(); ++t)
-      for (int i = 0; i < 4; ++i) ++vertex_tets_offsets_[static_cast<std::size_t>(T(t, i)) + 1];
-    for (std::size_t v = 0; v + 1 < vertex_tets_offsets_.size(); ++v) vertex_tets_offsets_[v + 1] += vertex_tets_offsets_[v];
-    vertex_tets_.resize(static_cast<std::size_t>(vertex_tets_offsets_.back()));
-    std::vector<int> fill(vertex_tets_offsets_.begin(), vertex_tets_offsets_.end() - 1);
-    for (Eigen::Index t = 0; t < T.rows(); ++t)
-      for (int i = 0; i < 4; ++i) vertex_tets_[static_cast<std::size_t>(fill[static_cast<std::size_t>(T(t, i))]++)] = static_cast<int>(t);
-  }
+        edge_sum_(static_cast<std::size_t>(topo.n_edges()), 0.0), edge_done_(static_cast<std::size_t>(topo.n_edges()), 0),
+        vertex_tets_(T, topo.n_vertices) {}
 
   /// Local indices of the vertices of tet t not known yet.
   std::vector<int> unknown(int t) const {
@@ -123,11 +168,15 @@ public:
   /// tet may have, so that decoded tets stay as well shaped as their sources allow.
   void set_angle_floors(std::vector<double> floors) { angle_floor_ = std::move(floors); }
 
-  /// Would x at vertex v keep every tet of v whose other vertices are known positive (and,
-  /// with angle floors, within them)?
-  bool keeps_positive(int v, const Vec& x) const {
-    for (int k = vertex_tets_offsets_[static_cast<std::size_t>(v)]; k < vertex_tets_offsets_[static_cast<std::size_t>(v) + 1]; ++k) {
-      const int t = vertex_tets_[static_cast<std::size_t>(k)];
+  /// With x at vertex v, how many tets of v whose other vertices are known are inverted or flat
+  /// (`inverted`), and how many positive ones break their angle floors (`outside_floor`).
+  struct Violations {
+    int inverted = 0, outside_floor = 0;
+    auto operator<=>(const Violations&) const = default;
+  };
+  Violations violations(int v, const Vec& x) const {
+    Violations out;
+    for (const int t : vertex_tets_.of(v)) {
       std::array<Vec, 4> p;
       bool others_known = true;
       for (int i = 0; i < 4; ++i) {
@@ -137,10 +186,34 @@ public:
         p[static_cast<std::size_t>(i)] = P_.row(u).transpose();
       }
       if (!others_known) continue;
-      if (!(normalized_volume(p) > kMinNormalizedVolume)) return false;
-      if (!angle_floor_.empty() && !within_floor(p, angle_floor_[static_cast<std::size_t>(t)])) return false;
+      if (!(normalized_volume(p) > kMinNormalizedVolume)) ++out.inverted;
+      else if (!angle_floor_.empty() && !within_floor(p, angle_floor_[static_cast<std::size_t>(t)])) ++out.outside_floor;
     }
-    return true;
+    return out;
+  }
+  /// Encoder only: where the vertices not decoded yet will roughly land (their source
+  /// positions), for the look-ahead of lookahead_inverted.
+  void set_preview(const Positions* preview) { preview_ = preview; }
+
+  /// Encoder only: how many tets of v that are not complete yet would be inverted or flat with
+  /// x at v and their unknown vertices at their preview positions. A candidate that keeps these
+  /// positive leaves the later vertices room to be placed (without the look-ahead, an early
+  /// choice can leave a later vertex no position that keeps its tets positive).
+  int lookahead_inverted(int v, const Vec& x) const {
+    if (!preview_) return 0;
+    int count = 0;
+    for (const int t : vertex_tets_.of(v)) {
+      std::array<Vec, 4> p;
+      bool others_known = true;
+      for (int i = 0; i < 4; ++i) {
+        const int u = T_(t, i);
+        const bool known = u != v && known_[static_cast<std::size_t>(u)];
+        if (u != v) others_known = others_known && known;
+        p[static_cast<std::size_t>(i)] = u == v ? x : known ? Vec(P_.row(u).transpose()) : Vec(preview_->row(u).transpose());
+      }
+      if (!others_known && !(normalized_volume(p) > kMinNormalizedVolume)) ++count;
+    }
+    return count;
   }
   static bool within_floor(const std::array<Vec, 4>& p, double floor) {
     double theta[6];
@@ -151,10 +224,8 @@ public:
   /// cyclic projection onto the half-spaces volume(x) >= margin (the volume is linear in x); p
   /// itself when it already does or when the projections do not find one.
   Vec positive_position(int v, const Vec& p) const {
-    struct HalfSpace { Vec g; double c, margin; };
     std::vector<HalfSpace> spaces;
-    for (int k = vertex_tets_offsets_[static_cast<std::size_t>(v)]; k < vertex_tets_offsets_[static_cast<std::size_t>(v) + 1]; ++k) {
-      const int t = vertex_tets_[static_cast<std::size_t>(k)];
+    for (const int t : vertex_tets_.of(v)) {
       std::array<Vec, 4> q;
       int at = -1;
       bool others_known = true;
@@ -165,32 +236,17 @@ public:
         q[static_cast<std::size_t>(i)] = u == v ? Vec::Zero() : Vec(P_.row(u).transpose());
       }
       if (!others_known) continue;
-      const auto volume = [&](const Vec& x) {
-        q[static_cast<std::size_t>(at)] = x;
-        return (q[1] - q[0]).cross(q[2] - q[0]).dot(q[3] - q[0]) / 6;
-      };
-      const double c = volume(Vec::Zero());
-      const Vec g(volume(Vec::UnitX()) - c, volume(Vec::UnitY()) - c, volume(Vec::UnitZ()) - c);
-      if (g.norm() > 0) spaces.push_back({g, c, 1e-3 * std::pow(g.norm(), 1.5)});
+      if (const auto h = positive_half_space(q, at)) spaces.push_back(*h);
     }
     Vec x = p;
-    for (int sweep = 0; sweep < 100; ++sweep) {
-      bool moved = false;
-      for (const HalfSpace& h : spaces)
-        if (const double gap = h.g.dot(x) + h.c - h.margin; gap < 0) {
-          x -= 1.01 * gap / h.g.squaredNorm() * h.g;
-          moved = true;
-        }
-      if (!moved) break;
-    }
-    return keeps_positive(v, x) ? x : p;
+    (void)project_into(spaces, x, 100);
+    return violations(v, x) < violations(v, p) ? x : p;
   }
   /// Decode vertex v at x; every tet this completes adds its angles to its edges' sums.
   void place(int v, const Vec& x) {
     P_.row(v) = x.transpose();
     known_[static_cast<std::size_t>(v)] = 1;
-    for (int k = vertex_tets_offsets_[static_cast<std::size_t>(v)]; k < vertex_tets_offsets_[static_cast<std::size_t>(v) + 1]; ++k) {
-      const int t = vertex_tets_[static_cast<std::size_t>(k)];
+    for (const int t : vertex_tets_.of(v)) {
       if (complete_[static_cast<std::size_t>(t)] || !unknown(t).empty()) continue;
       complete_[static_cast<std::size_t>(t)] = 1;
       std::array<Vec, 4> p;
@@ -215,8 +271,9 @@ private:
   std::vector<char> known_, complete_;
   std::vector<double> edge_sum_;
   std::vector<int> edge_done_;
-  std::vector<int> vertex_tets_offsets_, vertex_tets_;
+  VertexTets vertex_tets_;
   std::vector<double> angle_floor_;
+  const Positions* preview_ = nullptr;
 };
 
 /// Flattening's default bound theta_b (0.1 rad, Table 2): decoded angles inside it need no
@@ -280,7 +337,12 @@ std::optional<std::array<std::uint32_t, 3>> choose_indices(const Placer& placer,
   }
   const auto n = static_cast<std::int64_t>(cb.size());
   std::optional<std::array<std::uint32_t, 3>> best;
-  double best_error = std::numeric_limits<double>::infinity();
+  // Candidates that keep every completed tet positive and within its floors, ranked by the
+  // tets the look-ahead sees inverted, then by the distance to the source position. Without
+  // the look-ahead, nearest choices early in the traversal leave later vertices no position that
+  // keeps their tets positive: they escape raw and need the repair, which costs many more bits.
+  using Rank = std::pair<int, double>;
+  Rank best_rank{std::numeric_limits<int>::max(), 0.0};
   for (int radius = 1; radius <= 2 && !best; ++radius)
     for (int d0 = -radius; d0 <= radius; ++d0)
       for (int d1 = -radius; d1 <= radius; ++d1)
@@ -290,9 +352,11 @@ std::optional<std::array<std::uint32_t, 3>> choose_indices(const Placer& placer,
           if (std::any_of(q.begin(), q.end(), [n](std::int64_t i) { return i < 0 || i >= n; })) continue;
           const std::array<std::uint32_t, 3> qu{static_cast<std::uint32_t>(q[0]), static_cast<std::uint32_t>(q[1]), static_cast<std::uint32_t>(q[2])};
           const auto x = apex_of(placer, face, qu);
-          if (!x || !placer.keeps_positive(v, *x)) continue;
-          const double error = (*x - p).squaredNorm();
-          if (error < best_error) best_error = error, best = qu;
+          if (!x) continue;
+          const auto violations = placer.violations(v, *x);
+          if (violations.inverted > 0 || violations.outside_floor > 0) continue;
+          const Rank rank{placer.lookahead_inverted(v, *x), (*x - p).squaredNorm()};
+          if (rank < best_rank) best_rank = rank, best = qu;
         }
   return best;
 }
@@ -326,8 +390,8 @@ std::optional<Eigen::Vector3d> apex_from_angles(const std::array<Eigen::Vector3d
   return x;
 }
 
-format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topology& topo, const Positions& V, int bits,
-                                         PlacementStats* stats) {
+PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo, const Positions& V, int bits,
+                               PlacementStats* stats) {
   if (bits < 1 || bits > format::kMaxIndexBits) throw InvalidInput(fmt::format("quantize: placement needs bits in 1..16 (got {})", bits));
   format::QuantizedAngles g;
   g.selection = format::AngleSelection::all;
@@ -336,6 +400,7 @@ format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topo
   g.codebook = format::placement_codebook(bits);
   Placer placer(T, topo, g.codebook);
   placer.set_angle_floors(angle_floors(T, V));
+  placer.set_preview(&V);
   PlacementModels models(bits);
   RangeEncoder enc;
   PlacementStats s;
@@ -378,8 +443,204 @@ format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topo
   g.stream = enc.finish();
   s.rms_vertex_error = s.n_placed ? std::sqrt(squared_error / static_cast<double>(s.n_placed)) : 0.0;
   s.decoded = placer.positions();
-  if (stats) *stats = s;
-  return g;
+  PlacementCode code{std::move(g), repair_placement(T, topo, V, s.decoded, &s.repair_fell_back)};
+  s.n_moved = code.moves.size();
+  if (stats) *stats = std::move(s);
+  return code;
+}
+
+namespace {
+
+/// Rounds of the repair (each frees one more ring of vertices) before it falls back to the
+/// source positions; the volume over the source tet's that a decoded tet needs to be left
+/// alone, and the one the untangler aims at.
+constexpr int kRepairRounds = 6;
+constexpr double kRepairVolumeRatio = 1e-3;
+constexpr double kRepairMinDet = 2e-3;
+
+/// What the repair asks of decoded positions P of the tets T (source positions V): every tet
+/// clear of flat against its source (a tenth of a percent of its volume), and every edge wound
+/// once: its wheel's angles sum to about 2 pi inside, at most about pi... 2 pi on the boundary.
+/// Positive tets alone are not enough: the untangler, or placement, can wind a wheel twice
+/// (4 pi), and flattening cannot unwind that (screw_polyfem_6k at 6 bits: an edge off by 2 pi).
+/// Tets the source itself has flat or inverted are not the decoder's to mend.
+class RepairCheck {
+public:
+  RepairCheck(const TetIndices& T, const Positions& V, const angles::Topology& topo)
+      : T_(T), V_(V), topo_(topo), vertex_tets_(T, static_cast<int>(V.rows())) {}
+  const VertexTets& vertex_tets() const { return vertex_tets_; }
+
+  bool tet_clear(const Positions& P, int t) const {
+    const double source = volume_of(V_, t);
+    return !(source > 0) || volume_of(P, t) > kRepairVolumeRatio * source;
+  }
+  bool edge_clear(const Positions& P, int e) const {
+    double sum = 0;
+    for (int k = topo_.wheel_offsets[static_cast<std::size_t>(e)]; k < topo_.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k) {
+      const WheelEntry& w = topo_.wheel[static_cast<std::size_t>(k)];
+      sum += angle(P, w.tet, w.column);
+    }
+    const bool interior = !topo_.edge_on_boundary[static_cast<std::size_t>(e)];
+    return interior ? std::abs(sum - 2 * std::numbers::pi) < std::numbers::pi : sum < 2 * std::numbers::pi;
+  }
+  /// The tets to repair: those not clear, and every tet around an edge not wound once.
+  std::vector<int> bad_tets(const Positions& P) const {
+    std::vector<char> bad(static_cast<std::size_t>(T_.rows()), 0);
+    for (int t = 0; t < T_.rows(); ++t) bad[static_cast<std::size_t>(t)] = !tet_clear(P, t);
+    for (int e = 0; e < topo_.n_edges(); ++e)
+      if (!edge_clear(P, e))
+        for (int k = topo_.wheel_offsets[static_cast<std::size_t>(e)]; k < topo_.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k)
+          bad[static_cast<std::size_t>(topo_.wheel[static_cast<std::size_t>(k)].tet)] = 1;
+    std::vector<int> out;
+    for (int t = 0; t < T_.rows(); ++t)
+      if (bad[static_cast<std::size_t>(t)]) out.push_back(t);
+    return out;
+  }
+  /// Whether every tet of v and every edge of those tets is clear.
+  bool vertex_clear(const Positions& P, int v) const {
+    for (const int t : vertex_tets_.of(v)) {
+      if (!tet_clear(P, t)) return false;
+      for (int c = 0; c < 6; ++c)
+        if (!edge_clear(P, topo_.edge_of_angle(t, c))) return false;
+    }
+    return true;
+  }
+
+private:
+  using WheelEntry = angles::WheelEntry;
+  double volume_of(const Positions& P, Eigen::Index t) const {
+    const Vec a = P.row(T_(t, 0)).transpose();
+    return (Vec(P.row(T_(t, 1)).transpose()) - a).cross(Vec(P.row(T_(t, 2)).transpose()) - a).dot(Vec(P.row(T_(t, 3)).transpose()) - a) / 6;
+  }
+  double angle(const Positions& P, int t, int column) const {
+    std::array<Vec, 4> p;
+    for (int i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = P.row(T_(t, i)).transpose();
+    double theta[6];
+    (void)angles::tet_dihedral_angles(p, theta);
+    return theta[column];
+  }
+  const TetIndices& T_;
+  const Positions& V_;
+  const angles::Topology& topo_;
+  VertexTets vertex_tets_;
+};
+
+/// A start for the free vertices: their source positions moved by the decoded mesh's drift from
+/// the source, interpolated from the pinned vertices (Gauss-Seidel averages over the tets'
+/// vertices). The decoded positions of a tangled region keep its tangle (a wheel wound twice
+/// stays wound); the source's do not, and the drift makes them fit among the pinned ones.
+void start_from_source(const TetIndices& T, const Positions& V, const VertexTets& vertex_tets, const std::vector<char>& free,
+                       Positions& P) {
+  Positions drift = P - V;
+  std::vector<int> order;
+  for (int v = 0; v < P.rows(); ++v)
+    if (free[static_cast<std::size_t>(v)]) order.push_back(v), drift.row(v).setZero();
+  for (int sweep = 0; sweep < 50; ++sweep)
+    for (const int u : order) {
+      Eigen::RowVector3d sum = Eigen::RowVector3d::Zero();
+      int n = 0;
+      for (const int t : vertex_tets.of(u))
+        for (int i = 0; i < 4; ++i)
+          if (T(t, i) != u) sum += drift.row(T(t, i)), ++n;
+      if (n) drift.row(u) = sum / n;
+    }
+  for (const int u : order) P.row(u) = V.row(u) + drift.row(u);
+}
+
+/// Untangle the free vertices of P among the tets that have one (the others cannot change):
+/// each tet towards its source shape and size; when that does not untangle, towards the
+/// regular tet of the mean volume, which L-BFGS handles better on tangled slivers. P changes
+/// only when one of the two untangles.
+void untangle_free(const TetIndices& T, const Positions& V, const std::vector<char>& free, Positions& P) {
+  std::vector<int> tets, local(static_cast<std::size_t>(P.rows()), -1), global;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    if (free[static_cast<std::size_t>(T(t, 0))] || free[static_cast<std::size_t>(T(t, 1))] || free[static_cast<std::size_t>(T(t, 2))] ||
+        free[static_cast<std::size_t>(T(t, 3))])
+      tets.push_back(static_cast<int>(t));
+  TetIndices sub(static_cast<Eigen::Index>(tets.size()), 4);
+  for (std::size_t k = 0; k < tets.size(); ++k)
+    for (int i = 0; i < 4; ++i) {
+      int& id = local[static_cast<std::size_t>(T(tets[k], i))];
+      if (id < 0) id = static_cast<int>(global.size()), global.push_back(T(tets[k], i));
+      sub(static_cast<Eigen::Index>(k), i) = id;
+    }
+  Positions X(static_cast<Eigen::Index>(global.size()), 3), R(static_cast<Eigen::Index>(global.size()), 3);
+  std::vector<char> pinned(global.size());
+  for (std::size_t k = 0; k < global.size(); ++k) {
+    X.row(static_cast<Eigen::Index>(k)) = P.row(global[k]);
+    R.row(static_cast<Eigen::Index>(k)) = V.row(global[k]);
+    pinned[k] = !free[static_cast<std::size_t>(global[k])];
+  }
+  flatten::UntangleSettings settings;
+  settings.reference = &R;
+  settings.min_det = kRepairMinDet;
+  if (!flatten::untangle_positions(sub, X, pinned, settings).untangled) {
+    settings.reference = nullptr;
+    settings.min_det = 0;
+    if (!flatten::untangle_positions(sub, X, pinned, settings).untangled) return;
+  }
+  for (std::size_t k = 0; k < global.size(); ++k) P.row(global[k]) = X.row(static_cast<Eigen::Index>(k));
+}
+
+/// Each moved vertex, nearest first, goes back to its decoded position when everything around
+/// it stays clear there: every move costs 256 bits, and the untangler moves every free vertex.
+void revert_unneeded_moves(const RepairCheck& check, const Positions& decoded, Positions& P) {
+  std::vector<std::pair<double, int>> moved;
+  for (int v = 0; v < P.rows(); ++v)
+    if (P.row(v) != decoded.row(v)) moved.emplace_back((P.row(v) - decoded.row(v)).squaredNorm(), v);
+  std::sort(moved.begin(), moved.end());
+  for (const auto& [distance, v] : moved) {
+    const Eigen::RowVector3d kept = P.row(v);
+    P.row(v) = decoded.row(v);
+    if (!check.vertex_clear(P, v)) P.row(v) = kept;
+  }
+}
+
+} // namespace
+
+std::vector<format::VertexMove> repair_placement(const TetIndices& T, const angles::Topology& topo, const Positions& V, Positions& P,
+                                                 bool* fell_back) {
+  const RepairCheck check(T, V, topo);
+  const VertexTets& vertex_tets = check.vertex_tets();
+  const Positions decoded = P;
+  std::vector<char> free(static_cast<std::size_t>(P.rows()), 0);
+  std::vector<int> bad = check.bad_tets(P);
+  if (fell_back) *fell_back = false;
+  for (int round = 0; round < kRepairRounds && !bad.empty(); ++round) {
+    // Free the vertices of the tets to repair and the ring around them, then one more ring
+    // around everything free at each later round.
+    std::vector<int> seeds;
+    for (int v = 0; v < P.rows(); ++v)
+      if (free[static_cast<std::size_t>(v)]) seeds.push_back(v);
+    for (const int t : bad)
+      for (int i = 0; i < 4; ++i) free[static_cast<std::size_t>(T(t, i))] = 1;
+    for (const int u : seeds)
+      for (const int s : vertex_tets.of(u))
+        for (int j = 0; j < 4; ++j) free[static_cast<std::size_t>(T(s, j))] = 1;
+    Positions Q = P;
+    start_from_source(T, V, vertex_tets, free, Q);
+    untangle_free(T, V, free, Q);
+    if (check.bad_tets(Q).size() < bad.size()) P = std::move(Q);
+    bad = check.bad_tets(P);
+  }
+  if (!bad.empty()) {
+    P = V;
+    if (fell_back) *fell_back = true;
+  } else {
+    revert_unneeded_moves(check, decoded, P);
+  }
+  std::vector<format::VertexMove> moves;
+  for (int v = 0; v < P.rows(); ++v)
+    if (P.row(v) != decoded.row(v)) moves.push_back({static_cast<std::uint64_t>(v), {P(v, 0), P(v, 1), P(v, 2)}});
+  return moves;
+}
+
+void apply_moves(const std::vector<format::VertexMove>& moves, Positions& P, const std::string& what) {
+  for (const format::VertexMove& m : moves) {
+    if (m.vertex >= static_cast<std::uint64_t>(P.rows()))
+      throw FormatError(fmt::format("{}: a move names vertex {}, but the mesh has {} vertices", what, m.vertex, P.rows()));
+    P.row(static_cast<Eigen::Index>(m.vertex)) << m.position[0], m.position[1], m.position[2];
+  }
 }
 
 Positions decode_placement(const format::QuantizedAngles& g, const TetIndices& T, const angles::Topology& topo,

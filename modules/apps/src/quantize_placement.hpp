@@ -39,8 +39,16 @@ struct PlacementStats {
   std::uint64_t n_placed = 0;     ///< tets that added a vertex from three coded angles
   std::uint64_t n_escaped = 0;    ///< of them, vertices sent raw because no candidate kept every tet positive
   std::uint64_t n_seed_vertices = 0;  ///< raw vertices of the first tet of each component
+  std::uint64_t n_moved = 0;      ///< vertices the repair moved (chunk pmov)
+  bool repair_fell_back = false;  ///< the repair gave up and moved every vertex to its source position
   double rms_vertex_error = 0;    ///< decoded against source positions, over the placed vertices
-  Positions decoded;              ///< what decode_placement gives for the group (the encoder's own run of it)
+  Positions decoded;              ///< what the decoder gives: decode_placement, then the moves
+};
+
+/// A placement group and the vertex moves (chunk pmov, DAFQ.md 6.4) that follow its decoding.
+struct PlacementCode {
+  format::QuantizedAngles group;
+  std::vector<format::VertexMove> moves;
 };
 
 /// Placement group (selection all, coding 2) of the tets T (any order: they are visited depth
@@ -48,8 +56,26 @@ struct PlacementStats {
 /// source positions are V. Chooses, for each placed vertex, of the codebook indices around
 /// its source angles the ones that keep every completed tet positive and land nearest to the
 /// source position (closed loop: the encoder runs the decoder, so errors do not accumulate).
-[[nodiscard]] format::QuantizedAngles encode_placement(const TetIndices& T, const angles::Topology& topology,
+/// Where a vertex had no candidate and its raw position still leaves tets inverted, the repair
+/// moves vertices around them until no decoded tet is inverted (see repair_placement).
+[[nodiscard]] PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topology,
                                                        const Positions& V, int bits, PlacementStats* stats = nullptr);
+
+/// The repair after placement (DAFQ.md 6.4, informative). The tets to repair are those of P
+/// (decoded positions of the tets T, source positions V) that are flat or inverted against
+/// their source, and those around an edge that P winds twice. Their vertices and the ring
+/// around them are freed, start from their source positions shifted by the drift of the
+/// decoded mesh, and are untangled (flatten::untangle_positions) among the pinned rest; while
+/// tets remain to repair, one more ring is freed, for a few rounds. When that does not end it,
+/// every vertex moves to its source position (a valid source is clear everywhere). Finally
+/// each moved vertex that can go back to its decoded position does. Moves P; returns the moves,
+/// ascending ids. `fell_back`: whether every vertex went to its source position.
+[[nodiscard]] std::vector<format::VertexMove> repair_placement(const TetIndices& T, const angles::Topology& topology,
+                                                              const Positions& V, Positions& P, bool* fell_back = nullptr);
+
+/// Apply the moves of chunk pmov to decoded positions. @throw dihedra::FormatError "WHAT: ..."
+/// when a move names a vertex outside P.
+void apply_moves(const std::vector<format::VertexMove>& moves, Positions& P, const std::string& what);
 
 /// The positions that a placement group decodes to (vertices in no tet stay at the origin).
 /// @throw dihedra::FormatError "WHAT: ..." on a damaged stream

@@ -8,7 +8,7 @@
 #include "lbfgs.hpp"
 #include "problem.hpp"
 #include "spaces.hpp"
-#include "untangle.hpp"
+#include <dihedra/flatten/untangle.hpp>
 
 #include <dihedra/core/errors.hpp>
 #include <numbers>
@@ -236,7 +236,7 @@ std::unique_ptr<detail::PositionSpace> immersion_space(const Problem& problem, c
 }
 
 /// immersion_space on `V`, or, when V has inverted tets and the field pins vertices there (a
-/// fixed boundary), on V untangled with those vertices kept (untangle.hpp). Untangling
+/// fixed boundary), on V untangled with those vertices kept (dihedra/flatten/untangle.hpp). Untangling
 /// bunny_libigl_34k: the hook's gluing of regular angles has 937 tets inverted, and 10 attempts
 /// with up to 5110 L-BFGS iterations in angle space between them did not remove them.
 /// `untangle_budget`: untangling iterations left for this flatten() call (spent here).
@@ -247,9 +247,9 @@ std::unique_ptr<detail::PositionSpace> immersion_or_untangled(const Problem& pro
   const std::vector<char> pinned = o.pin_fixed_vertices ? pinned_vertices(problem.field(), V) : std::vector<char>{};
   if (pinned.empty() || untangle_budget <= 0) return nullptr;
   Positions U = V;
-  detail::UntangleSettings settings;
+  UntangleSettings settings;
   settings.max_iterations = untangle_budget;
-  const detail::UntangleOutcome u = detail::untangle_positions(problem.field().tets, U, pinned, settings);
+  const UntangleOutcome u = untangle_positions(problem.field().tets, U, pinned, settings);
   untangle_budget -= u.iterations;
   if (u.inverted_before == 0) return nullptr;
   notes.push_back(fmt::format("untangling the hook's positions with the fixed vertices kept: {} -> {} tets inverted ({} rounds, {} iterations)",
@@ -475,8 +475,8 @@ Report flatten(format::AngleField& field, const Options& o) {
     outcome = run_lbfgs(problem, theta, o, rec, 1, report.notes);
   } else {
     std::unique_ptr<detail::ReducedSpace> space = better_start(problem, choose_space(problem, o, report.notes), o, report.notes);
-    // Untangling iterations (untangle.hpp) for the whole call, over every hook answer.
-    int untangle_budget = detail::UntangleSettings{}.max_iterations;
+    // Untangling iterations (dihedra/flatten/untangle.hpp) for the whole call, over every hook answer.
+    int untangle_budget = UntangleSettings{}.max_iterations;
     if (!space && o.immersion && o.space != Space::lengths)
       space = find_immersion(problem, theta, o, rec, report.notes, untangle_budget);
     if (space) outcome = run_gauss_newton(problem, *space, theta, o, rec, report.notes);

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "untangle.hpp"
+#include <dihedra/flatten/untangle.hpp>
+
 
 #include "lbfgs.hpp"
 #include "problem.hpp"  // kParallelTets
@@ -9,8 +10,16 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <vector>
 
-namespace dihedra::flatten::detail {
+namespace dihedra::flatten {
+
+using detail::kParallelTets;
+using detail::LbfgsSettings;
+using detail::LbfgsOutcome;
+using detail::SmoothFunction;
+using detail::minimize_lbfgs;
 
 namespace {
 
@@ -33,19 +42,55 @@ Eigen::Matrix<double, 4, 3> reference_gradients(double volume) {
   return S * edges.inverse().transpose();
 }
 
+/// The reference of a tet whose reference corners are X (rows 0..3): their barycentric
+/// gradients, so that J = sum_i X'_i N_i^T maps X onto the tet X' (det J = 1 at rest), when X
+/// is well shaped (normalized volume 6 sqrt 2 V / l_rms^3 at least kWellShaped); the regular tet
+/// of X's volume when X is a positive sliver (a sliver reference makes the energy too stiff
+/// for L-BFGS: placement's repair of screw_polyfem_6k at 4 bits untangled with regular
+/// references and not with the slivers'); none when X is not positive.
+constexpr double kWellShaped = 0.2;
+std::optional<Eigen::Matrix<double, 4, 3>> own_gradients(const Eigen::Matrix<double, 4, 3>& X) {
+  Eigen::Matrix3d edges;
+  for (int i = 0; i < 3; ++i) edges.row(i) = X.row(i + 1) - X.row(0);
+  const double volume = edges.determinant() / 6;
+  if (!(volume > 0)) return std::nullopt;
+  double squares = edges.squaredNorm();
+  for (int i = 1; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) squares += (X.row(i) - X.row(j)).squaredNorm();
+  const double l_rms = std::sqrt(squares / 6);
+  if (6 * std::sqrt(2.0) * volume / (l_rms * l_rms * l_rms) < kWellShaped) return reference_gradients(volume);
+  Eigen::Matrix<double, 4, 3> S;
+  S << -1, -1, -1, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  return S * edges.inverse().transpose();
+}
+
 /// The energy sum_t (1 - w) |J|^2 / chi^(2/3) + w (det J^2 + 1) / chi over the free coordinates.
 class FoldoverFreeEnergy final : public SmoothFunction {
 public:
-  FoldoverFreeEnergy(const TetIndices& T, const Positions& V, const std::vector<char>& pinned) : T_(T), X_(V) {
+  FoldoverFreeEnergy(const TetIndices& T, const Positions& V, const std::vector<char>& pinned, const Positions* reference,
+                     double min_det)
+      : T_(T), X_(V), min_det_(min_det) {
+    const Positions& R = reference ? *reference : V;
     double volume = 0;
-    for (Eigen::Index t = 0; t < T.rows(); ++t) volume += signed_volume(V, T.row(t).transpose());
-    N_ = reference_gradients(std::max(std::abs(volume), 1e-300) / static_cast<double>(std::max<Eigen::Index>(T.rows(), 1)));
+    for (Eigen::Index t = 0; t < T.rows(); ++t) volume += signed_volume(R, T.row(t).transpose());
+    const double mean = std::max(std::abs(volume), 1e-300) / static_cast<double>(std::max<Eigen::Index>(T.rows(), 1));
+    N_.assign(static_cast<std::size_t>(T.rows()), reference_gradients(mean));
+    if (reference)
+      for (Eigen::Index t = 0; t < T.rows(); ++t) {
+        Eigen::Matrix<double, 4, 3> X;
+        for (int i = 0; i < 4; ++i) X.row(i) = R.row(T(t, i));
+        if (const auto N = own_gradients(X)) N_[static_cast<std::size_t>(t)] = *N;
+      }
     slot_.assign(static_cast<std::size_t>(V.rows()), -1);
     for (Eigen::Index v = 0; v < V.rows(); ++v)
       if (!pinned[static_cast<std::size_t>(v)]) {
         slot_[static_cast<std::size_t>(v)] = static_cast<int>(free_.size());
         free_.push_back(static_cast<int>(v));
       }
+    movable_.resize(static_cast<std::size_t>(T.rows()));
+    for (Eigen::Index t = 0; t < T.rows(); ++t)
+      movable_[static_cast<std::size_t>(t)] = slot_[static_cast<std::size_t>(T(t, 0))] >= 0 || slot_[static_cast<std::size_t>(T(t, 1))] >= 0 ||
+                                              slot_[static_cast<std::size_t>(T(t, 2))] >= 0 || slot_[static_cast<std::size_t>(T(t, 3))] >= 0;
     grad_.resize(static_cast<std::size_t>(12) * T.rows());
     det_.resize(T.rows());
   }
@@ -61,8 +106,19 @@ public:
   const Positions& positions() const { return X_; }
   void set_eps(double eps) { eps_ = eps; }
   double eps() const { return eps_; }
-  double min_det() const { return det_.size() ? det_.minCoeff() : 0; }
-  int inverted() const { return static_cast<int>((det_.array() <= 0).count()); }
+  /// Over the tets with a free vertex: the smallest det J above min_det.
+  double min_det() const {
+    double m = std::numeric_limits<double>::infinity();
+    for (Eigen::Index t = 0; t < det_.size(); ++t)
+      if (movable_[static_cast<std::size_t>(t)]) m = std::min(m, det_[t] - min_det_);
+    return std::isfinite(m) ? m : 0.0;
+  }
+  /// Tets with a free vertex at most min_det, and the others inverted or flat (which no move mends).
+  int inverted() const {
+    int n = 0;
+    for (Eigen::Index t = 0; t < det_.size(); ++t) n += !(det_[t] > (movable_[static_cast<std::size_t>(t)] ? min_det_ : 0.0));
+    return n;
+  }
 
   double value(const Eigen::VectorXd& x) override {
     scatter(x);
@@ -94,7 +150,8 @@ private:
   /// Energy of tet t; its gradient per vertex into grad_, det J into det_.
   double tet(int t) {
     Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
-    for (int i = 0; i < 4; ++i) J += X_.row(T_(t, i)).transpose() * N_.row(i);
+    const auto& N = N_[static_cast<std::size_t>(t)];
+    for (int i = 0; i < 4; ++i) J += X_.row(T_(t, i)).transpose() * N.row(i);
     const double D = J.determinant();
     det_[t] = D;
     Eigen::Matrix3d K;  // d det / d J: the cofactor matrix
@@ -105,15 +162,17 @@ private:
     const double f = J.squaredNorm() / c2, g = (D * D + 1) / c1;
     const Eigen::Matrix3d dE = (1 - kVolumeWeight) * (J * (2 / c2) - K * (2 * f * c3 / (3 * c1))) +
                                kVolumeWeight * (K * ((2 * D - g * c3) / c1));
-    for (int i = 0; i < 4; ++i) Eigen::Map<Eigen::Vector3d>(grad_.data() + 12 * static_cast<std::size_t>(t) + 3 * i) = dE * N_.row(i).transpose();
+    for (int i = 0; i < 4; ++i) Eigen::Map<Eigen::Vector3d>(grad_.data() + 12 * static_cast<std::size_t>(t) + 3 * i) = dE * N.row(i).transpose();
     return (1 - kVolumeWeight) * f + kVolumeWeight * g;
   }
 
   static constexpr double kVolumeWeight = 0.5;  ///< their theta: shape and volume terms weigh the same in 3-D
   const TetIndices& T_;
   Positions X_;
-  Eigen::Matrix<double, 4, 3> N_;
+  std::vector<Eigen::Matrix<double, 4, 3>> N_;  ///< per tet: its reference's barycentric gradients
   std::vector<int> slot_, free_;
+  std::vector<char> movable_;  ///< per tet: has a free vertex
+  double min_det_ = 0;
   std::vector<double> grad_;
   Eigen::VectorXd det_;
   double eps_ = 1;
@@ -124,7 +183,7 @@ private:
 UntangleOutcome untangle_positions(const TetIndices& T, Positions& V, const std::vector<char>& pinned,
                                    const UntangleSettings& s) {
   UntangleOutcome out;
-  FoldoverFreeEnergy energy(T, V, pinned);
+  FoldoverFreeEnergy energy(T, V, pinned, s.reference, s.min_det);
   Eigen::VectorXd x = energy.free_coordinates();
   double E = energy.value(x);
   out.inverted_before = out.inverted_after = energy.inverted();
@@ -151,4 +210,4 @@ UntangleOutcome untangle_positions(const TetIndices& T, Positions& V, const std:
   return out;
 }
 
-} // namespace dihedra::flatten::detail
+} // namespace dihedra::flatten

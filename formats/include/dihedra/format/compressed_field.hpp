@@ -5,6 +5,7 @@
 #pragma once
 #include <dihedra/format/angle_field.hpp>  // RawChunk
 
+#include <array>
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
@@ -15,9 +16,9 @@ namespace dihedra::format {
 
 /// The newest version this code reads and writes. A field written with 1.0 features only
 /// (codings 0 and 1) is written as 1.x, so that 1.x readers still read it (DAFQ.md 11); minor 1
-/// adds the ancillary chunk bnds.
+/// adds the ancillary chunk bnds, minor 2 (placement only) the ancillary chunk pmov.
 inline constexpr std::uint16_t kCompressedFieldMajor = 2;
-inline constexpr std::uint16_t kCompressedFieldMinor = 1;
+inline constexpr std::uint16_t kCompressedFieldMinor = 2;
 
 /// Which angles a quantized group codes (field `selection` of chunk QANG).
 enum class AngleSelection : std::uint8_t {
@@ -58,6 +59,14 @@ inline constexpr std::uint8_t kMaxIndexBits = 16;
 /// Connectivity coding 1: the tet coder of DAFQ.md section "Connectivity stream".
 inline constexpr std::uint32_t kConnectivityTetCoder1 = 1;
 
+/// (2.2) A vertex that the decoder moves once placement decoding is done (chunk pmov, DAFQ.md
+/// 6.4): the encoder's repair of the tets that placement left inverted.
+struct VertexMove {
+  std::uint64_t vertex = 0;
+  std::array<double, 3> position{};
+  bool operator==(const VertexMove&) const = default;
+};
+
 /// Everything one .dafq field holds.
 struct CompressedField {
   std::uint64_t n_vertices = 0;
@@ -68,6 +77,9 @@ struct CompressedField {
   /// Chunk bnds (1.1, 2.1): the bound theta_b for flattening the decoded field, set by the
   /// encoder below the default 0.1 rad when the source has sharper angles (DAFQ.md 6.3).
   std::optional<double> theta_bound;
+  /// Chunk pmov (2.2, with a placement group only): vertices moved after placement decoding,
+  /// ascending ids.
+  std::vector<VertexMove> vertex_moves;
   std::vector<std::string> provenance;  ///< chunk hist, as in .daf
   std::vector<RawChunk> unknown_chunks; ///< ancillary chunks of later minor versions
 };
@@ -83,7 +95,8 @@ struct CompressedField {
 /// The major version `field` needs: 2 when a group uses placement coding, else 1.
 [[nodiscard]] std::uint16_t required_major(const CompressedField& field);
 
-/// The minor version `field` needs: 1 when it carries theta_bound (chunk bnds), else 0.
+/// The minor version `field` needs: 2 when it carries vertex moves (chunk pmov), 1 when it
+/// carries theta_bound (chunk bnds), else 0.
 [[nodiscard]] std::uint16_t required_minor(const CompressedField& field);
 
 /// Write `field` as version required_major(field).required_minor(field); deterministic.
@@ -96,7 +109,7 @@ void write_compressed_field(const std::string& path, const CompressedField& fiel
 void validate(const CompressedField& field, const std::string& name);
 
 /// Bytes of the chunk payloads, for rate accounting: connectivity (CONN), geometry (every QANG:
-/// codebooks, indices and their 24-byte group headers; the 8 bytes of bnds), and everything else
+/// codebooks, indices and their 24-byte group headers; the 8 bytes of bnds; pmov), and everything else
 /// (file header, chunk headers, pads, hist, END).
 struct CompressedSize {
   std::uint64_t connectivity = 0, geometry = 0, codebooks = 0, container = 0, total = 0;

@@ -106,8 +106,10 @@ struct QuantizeReport {
   bool placement = false;        ///< placement coding (the decoded angles are those of decoded positions)
   std::uint64_t n_raw_vertices = 0;  ///< placement: vertices sent as raw coordinates (components' first
                                      ///< tets, and vertices no candidate could place with every tet positive)
-  std::uint64_t n_inverted_decoded = 0;  ///< placement: decoded tets that are inverted (around raw vertices
-                                         ///< placed among coarse neighbours; their field is not consistent)
+  std::uint64_t n_moved_vertices = 0;  ///< placement: vertices the repair moves after decoding (chunk pmov)
+  bool repair_fell_back = false;       ///< placement: the repair sent every vertex at its source position
+  std::uint64_t n_inverted_decoded = 0;  ///< placement: decoded tets that are inverted (0 unless the
+                                         ///< source itself has inverted tets: the repair removes them)
   std::optional<double> theta_bound;  ///< the flattening bound stored for the decoder (chunk bnds), if any
   double encode_seconds = 0;
 };

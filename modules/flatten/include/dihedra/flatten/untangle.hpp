@@ -3,13 +3,14 @@
 // the field fixes the boundary (untangling, Sec. 5.4): the foldover-free map energy of Garanzha
 // et al., "Foldover-free maps in 50 lines of code" (SIGGRAPH 2021), over the free vertices, with
 // their shrinking regularization of det J. Every tet maps from one regular reference tet, the
-// shape flattening's untangling target aims at.
+// shape flattening's untangling target aims at, or from each tet's own reference shape.
+// Public: placement coding (apps, quantize) repairs its decoded positions with it.
 #pragma once
 #include <dihedra/core/tet_mesh.hpp>
 
 #include <vector>
 
-namespace dihedra::flatten::detail {
+namespace dihedra::flatten {
 
 struct UntangleSettings {
   int max_rounds = 300;  ///< regularization updates at most
@@ -19,18 +20,26 @@ struct UntangleSettings {
   /// (221 inverted): 26.7 s at 300, 4.8 s at 15, 36 rounds either way.
   int iterations_per_round = 20;
   int max_iterations = 6000;  ///< over all rounds
+  /// Per-tet reference shapes: each tet of T maps from its own tet in these positions when that
+  /// one is well shaped, from the regular tet of its volume when it is a sliver, and from the
+  /// regular tet of their mean volume when it is not positive; so untangled tets keep their
+  /// reference's shape and size. Null: every tet from the regular tet of the mean volume of V.
+  const Positions* reference = nullptr;
+  /// The untangler goes on until every tet with a free vertex has det J > min_det (with
+  /// `reference`: its volume over its reference's), and every other tet is positive.
+  double min_det = 0;
 };
 
 struct UntangleOutcome {
-  bool untangled = false;  ///< every tet positive at the end
+  bool untangled = false;  ///< every tet positive, those with a free vertex above min_det, at the end
   int inverted_before = 0, inverted_after = 0;
   int rounds = 0, iterations = 0;
 };
 
 /// Move the vertices that are not `pinned` (per vertex) until every tet of `T` has positive
-/// volume, or the settings' limits are reached. `V` is updated in place (pinned rows untouched,
+/// volume (those with a free vertex det J above settings.min_det), or the settings' limits are reached. `V` is updated in place (pinned rows untouched,
 /// bit for bit). Deterministic.
 UntangleOutcome untangle_positions(const TetIndices& T, Positions& V, const std::vector<char>& pinned,
                                    const UntangleSettings& settings = {});
 
-} // namespace dihedra::flatten::detail
+} // namespace dihedra::flatten
