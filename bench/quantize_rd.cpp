@@ -24,6 +24,9 @@
 //   --write-cube N FILE: write cube_mesh(N, 0.2) to FILE (any mesh format) and stop
 //   --rates-only: print the geometry bits per vertex of each coding, without decoding
 //   --flatten-phases N: cap of the flattening phases per decode (default 3; the tool's is 12)
+//   --untangle: reconstruct with reconstruct::Options::untangle (angles2mesh --untangle): the
+//               tets a field that did not flatten leaves inverted are untangled locally; the
+//               notes say how many were inverted before and how many vertices moved
 //   --max-iter N: iterations per flattening phase (default: the solver's, Gauss-Newton 100)
 //   --timing N: only time encode + decode + flatten + reconstruct of cube_mesh(N, 0.2) at 4 bits
 #include "test_support.hpp"
@@ -103,6 +106,7 @@ Positions quantize_positions(const Positions& V, int bits) {
 /// Phases are capped (--flatten-phases, default 3) so that a decode on which flattening
 /// stalls cannot hold the table up for an hour; such rows say NOT-CONVERGED.
 int g_flatten_phases = 3, g_max_iterations = 0;
+bool g_untangle = false;
 flatten::Options flatten_options() {
   flatten::Options o;
   o.max_iterations = g_max_iterations;
@@ -179,6 +183,7 @@ struct Row {
   bool converged = false;
   std::string solver;
   Distortion d;
+  std::string untangle_note;  ///< with --untangle, when the reconstruction had inverted tets
 };
 
 /// quantize -> .dafq bytes -> read -> dequantize -> flatten -> reconstruct.
@@ -197,8 +202,13 @@ Row run(const TetMesh& mesh, const format::AngleField& field, const apps::Quanti
   row.seconds_flatten = fr.seconds;
   row.converged = fr.converged;
   row.solver = fr.solver;
-  const reconstruct::Result rec = reconstruct::reconstruct(decoded);
+  reconstruct::Options ro;
+  ro.untangle = g_untangle;
+  const reconstruct::Result rec = reconstruct::reconstruct(decoded, ro);
   row.d = distortion(mesh, decoded.tets, rec.V);
+  if (rec.report.n_inverted_before_untangle > 0 && g_untangle)
+    row.untangle_note = fmt::format(" untangle: {} inv before, {} vertices moved{}", rec.report.n_inverted_before_untangle,
+                                    rec.report.n_untangle_moved, rec.report.untangle_incomplete ? ", incomplete" : "");
   return row;
 }
 
@@ -209,9 +219,9 @@ void print_header() {
 
 void print_row(const std::string& mesh, const TetMesh& m, int bits, const std::string& coding, const Row& r) {
   const std::string seconds = r.seconds_flatten < 0 ? "same" : fmt::format("{:.1f}", r.seconds_flatten);
-  fmt::print("{:<26} {:>7} {:>6} {:>4} {:<11} {:>8.2f} {:>8.3f} {:>8.3f} {:>8.2f} {:>10.3e} {:>5} {:>8} {:>7.1f}  {}{}\n", mesh,
+  fmt::print("{:<26} {:>7} {:>6} {:>4} {:<11} {:>8.2f} {:>8.3f} {:>8.3f} {:>8.2f} {:>10.3e} {:>5} {:>8} {:>7.1f}  {}{}{}\n", mesh,
              m.T.rows(), m.V.rows(), bits, coding, r.geometry_bpv, r.angle_rms_deg, r.d.rms_deg, r.d.max_deg, r.d.vertex, r.d.inverted,
-             seconds, r.connectivity_bpv, r.solver, r.converged ? "" : " NOT-CONVERGED");
+             seconds, r.connectivity_bpv, r.solver, r.converged ? "" : " NOT-CONVERGED", r.untangle_note);
   std::fflush(stdout);
 }
 
@@ -320,6 +330,7 @@ int main(int argc, char** argv) {
     else if (a == "--cube" && i + 1 < argc) cube_n = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (a == "--no-cube") cube = false;
     else if (a == "--rates-only") rates_only = true;
+    else if (a == "--untangle") g_untangle = true;
     else if (a == "--flatten-phases" && i + 1 < argc) g_flatten_phases = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (a == "--max-iter" && i + 1 < argc) g_max_iterations = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (a == "--write-cube" && i + 2 < argc) {  // the generated cube as a mesh file, for the tools
@@ -334,7 +345,7 @@ int main(int argc, char** argv) {
     } else {
       test::bench_positional_or_exit(
           a, "usage: quantize_rd [--bits B ...] [--coding NAME ...] [--min-tets N] [--max-tets N] [--only-tet] [--no-cube]\n"
-             "                   [--no-data] [--cube N] [--flatten-phases N] [--max-iter N] [--rates-only] [--timing N] [MESH ...]\n"
+             "                   [--no-data] [--cube N] [--flatten-phases N] [--untangle] [--max-iter N] [--rates-only] [--timing N] [MESH ...]\n"
              "the rate-distortion table of angles-quantize; see the comment at the top of bench/quantize_rd.cpp");
       paths.push_back(a);
     }

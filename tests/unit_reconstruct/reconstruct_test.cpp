@@ -3,6 +3,7 @@
 #include "test_support.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/topology.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/format/mesh_io.hpp>
 #include <dihedra/reconstruct/reconstruct.hpp>
@@ -246,4 +247,42 @@ TEST_CASE("reconstruct: infeasible angles give finite output and a clamp count")
   const rec::Result r = rec::reconstruct(f);
   CHECK(r.report.n_clamped == 2);
   CHECK(r.V.allFinite());
+}
+
+TEST_CASE("reconstruct: --untangle mends the inverted tets of an inconsistent field locally") {
+  // The angles of a jittered cube with one interior vertex pushed through its neighbours: its
+  // tets are inverted there, and the field (unsigned angles) is no longer consistent, so the
+  // gluing folds around that vertex. The repair moves the vertices around those tets only;
+  // every tet ends positive and every wheel wound once.
+  TetMesh folded = test::cube_mesh(6, 0.2, 5);
+  folded.V.row(171) += Eigen::RowVector3d(0.22, 0.2, 0.18);  // an interior vertex of the 7^3 grid
+  REQUIRE(angles::tet_quality(folded.V, folded.T).n_inverted > 0);
+  const TetMesh& mesh = folded;
+  format::AngleField field = field_of(folded, false);
+  const reconstruct::Result plain = reconstruct::reconstruct(field);
+  REQUIRE(plain.report.n_inverted > 0);
+  reconstruct::Options o;
+  o.untangle = true;
+  const reconstruct::Result mended = reconstruct::reconstruct(field, o);
+  MESSAGE(plain.report.n_inverted << " inverted tets: " << mended.report.n_untangle_moved << " of " << mesh.V.rows() << " vertices moved");
+  CHECK(mended.report.n_inverted_before_untangle == plain.report.n_inverted);
+  CHECK_FALSE(mended.report.untangle_incomplete);
+  CHECK(mended.report.n_inverted == 0);
+  CHECK(mended.report.n_untangle_moved > 0);
+  CHECK(mended.report.n_untangle_moved < mesh.V.rows() / 10);
+  // Interior wheels sum to 2 pi: an immersion, not a wound cover.
+  const angles::Topology topo = angles::build_topology(mesh.T, static_cast<int>(mesh.V.rows()));
+  const DihedralAngles theta = angles::dihedral_angles(mended.V, mesh.T);
+  double worst = 0;
+  for (int e = 0; e < topo.n_edges(); ++e) {
+    if (topo.edge_on_boundary[static_cast<std::size_t>(e)]) continue;
+    double sum = 0;
+    for (int k = topo.wheel_offsets[static_cast<std::size_t>(e)]; k < topo.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k)
+      sum += theta(topo.wheel[static_cast<std::size_t>(k)].tet, topo.wheel[static_cast<std::size_t>(k)].column);
+    worst = std::max(worst, std::abs(sum - 2 * std::numbers::pi));
+  }
+  CHECK(worst < 1e-6);
+  // A consistent field has nothing to mend.
+  const reconstruct::Result clean = reconstruct::reconstruct(field_of(test::cube_mesh(6, 0.2, 5)), o);
+  CHECK(clean.report.n_untangle_moved == 0);
 }

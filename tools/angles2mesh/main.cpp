@@ -36,6 +36,9 @@ void report(const rec::Report& r, cli::Stats& st) {
   cli::note("seconds: topology {:.3f} local {:.3f} relations {:.3f} factor {:.3f} iterations {:.3f} placement {:.3f} "
             "quality {:.3f} total {:.3f}", s.topology, s.local, s.relations, s.factor, s.iterations, s.placement, s.quality, s.total);
   if (r.n_clamped) cli::warn("{} tets have angles that admit no tet; their local constructions were clamped", r.n_clamped);
+  if (r.n_untangle_moved || r.untangle_incomplete)
+    cli::note("--untangle: {} inverted tets before, {} after; {} vertices moved{}", r.n_inverted_before_untangle, r.n_inverted,
+              r.n_untangle_moved, r.untangle_incomplete ? " (the repair did not end: tangles are left)" : "");
   if (r.n_inverted) cli::warn("{} reconstructed tets are inverted", r.n_inverted);
   using V = cli::Stats::Value;
   auto count = [](int v) { return V{static_cast<long long>(v)}; };
@@ -44,7 +47,8 @@ void report(const rec::Report& r, cli::Stats& st) {
       {"converged", V{r.converged}}, {"residual", V{r.residual}}, {"relations", count(r.n_relations)},
       {"axis_rows", count(r.n_axis_rows)}, {"clamped", count(r.n_clamped)},
       {"angle_layouts", count(r.n_angle_layouts)}, {"isolated_vertices", count(r.n_isolated_vertices)},
-      {"tets.inverted", count(r.n_inverted)}, {"tets.degenerate", count(r.n_degenerate)},
+      {"tets.inverted", count(r.n_inverted)}, {"untangle.inverted_before", count(r.n_inverted_before_untangle)},
+      {"untangle.moved_vertices", count(r.n_untangle_moved)}, {"untangle.incomplete", r.untangle_incomplete}, {"tets.degenerate", count(r.n_degenerate)},
       {"angle_error_deg.max", V{r.max_angle_error_deg}}, {"angle_error_deg.rms", V{r.rms_angle_error_deg}},
       {"source.rms", V{r.source_rms}}, {"source.diagonal", V{r.source_diagonal}}, {"seconds.topology", V{s.topology}},
       {"seconds.local", V{s.local}}, {"seconds.relations", V{s.relations}}, {"seconds.factor", V{s.factor}},
@@ -167,6 +171,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-fixed", no_fixed, "ignore fixed vertices (FIXV): solve the eigenproblem instead");
   app.add_flag("--canonical", no_fit, "canonical frame even when the field has source positions");
   app.add_flag("--no-similarity", no_similarity, "ignore the field's similarity record (simt): place by the source positions");
+  app.add_flag("--untangle", opt.untangle, "when tets come out inverted (a field that did not flatten), untangle them locally: "
+               "the vertices around them move, the rest (and FIXV) stay");
   app.add_option("--also", also, "write the same mesh to these files too (e.g. a .glb beside a .vtk)");
   app.add_option("--compare", compare, "a mesh with the same tets: report the aligned distance and the maps' condition numbers");
   app.add_option("--table", table, "append a TSV row (quality, --compare figures, time) to this file");

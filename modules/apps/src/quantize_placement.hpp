@@ -61,15 +61,10 @@ struct PlacementCode {
 [[nodiscard]] PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topology,
                                                        const Positions& V, int bits, PlacementStats* stats = nullptr);
 
-/// The repair after placement (DAFQ.md 6.4, informative). The tets to repair are those of P
-/// (decoded positions of the tets T, source positions V) that are flat or inverted against
-/// their source, and those around an edge that P winds twice. Their vertices and the ring
-/// around them are freed, start from their source positions shifted by the drift of the
-/// decoded mesh, and are untangled (flatten::untangle_positions) among the pinned rest; while
-/// tets remain to repair, one more ring is freed, for a few rounds. When that does not end it,
-/// every vertex moves to its source position (a valid source is clear everywhere). Finally
-/// each moved vertex that can go back to its decoded position does. Moves P; returns the moves,
-/// ascending ids. `fell_back`: whether every vertex went to its source position.
+/// The repair after placement (DAFQ.md 6.4, informative): flatten::repair_tangles of the
+/// decoded positions P of the tets T against the source positions V; when it does not end,
+/// every vertex moves to its source position (a valid source is clear everywhere). Moves P;
+/// returns the moves, ascending ids. `fell_back`: whether every vertex went to its source.
 [[nodiscard]] std::vector<format::VertexMove> repair_placement(const TetIndices& T, const angles::Topology& topology,
                                                               const Positions& V, Positions& P, bool* fell_back = nullptr);
 

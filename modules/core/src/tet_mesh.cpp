@@ -58,4 +58,14 @@ bool orient_majority_positive(const Positions& V, TetIndices& T) {
   return true;
 }
 
+VertexTets::VertexTets(const TetIndices& T, int n_vertices) : offsets(static_cast<std::size_t>(n_vertices) + 1, 0) {
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int i = 0; i < 4; ++i) ++offsets[static_cast<std::size_t>(T(t, i)) + 1];
+  for (std::size_t v = 0; v + 1 < offsets.size(); ++v) offsets[v + 1] += offsets[v];
+  tets.resize(static_cast<std::size_t>(offsets.back()));
+  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int i = 0; i < 4; ++i) tets[static_cast<std::size_t>(fill[static_cast<std::size_t>(T(t, i))]++)] = static_cast<int>(t);
+}
+
 } // namespace dihedra

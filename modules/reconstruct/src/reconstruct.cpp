@@ -13,6 +13,7 @@
 
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/angles/topology.hpp>
+#include <dihedra/flatten/untangle.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
 
@@ -192,6 +193,19 @@ void angle_errors(const format::AngleField& field, const Positions& V, Report& r
   r.max_angle_error_deg = diff.size() ? diff.maxCoeff() : 0.0;
   r.rms_angle_error_deg = diff.size() ? std::sqrt(diff.square().mean()) : 0.0;
 }
+/// Options::untangle: repair the tangles of V in place, V its own reference, FIXV vertices kept.
+void untangle_result(const format::AngleField& field, Positions& V, Report& rep) {
+  const angles::Topology topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  std::vector<char> fixed(static_cast<std::size_t>(field.n_vertices), 0);
+  for (const auto& f : field.fixed_vertices) fixed[static_cast<std::size_t>(f.vertex)] = 1;
+  flatten::RepairSettings settings;
+  settings.fixed = &fixed;
+  const Positions reference = V;
+  const flatten::RepairOutcome r = flatten::repair_tangles(field.tets, topo, reference, V, settings);
+  rep.n_untangle_moved = r.n_moved;
+  rep.untangle_incomplete = !r.repaired;
+}
+
 } // namespace
 
 Result reconstruct(const format::AngleField& field, const Options& options) {
@@ -281,6 +295,8 @@ Result reconstruct(const format::AngleField& field, const Options& options) {
 
   t = Clock::now();
   if (!res.V.allFinite()) throw SolverError("reconstruct: the reconstructed positions are not finite");
+  rep.n_inverted_before_untangle = angles::tet_quality(res.V, field.tets).n_inverted;
+  if (options.untangle) untangle_result(field, res.V, rep);
   const angles::TetQuality q = angles::tet_quality(res.V, field.tets);
   rep.n_inverted = q.n_inverted;
   rep.n_degenerate = q.n_degenerate;

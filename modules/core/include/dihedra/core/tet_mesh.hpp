@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,16 @@ double signed_volume(const Positions& V, const Eigen::Vector4i& tet);
 
 /// The tets whose signed volume is not positive: inverted, flat, or not finite.
 int count_not_positive(const Positions& V, const TetIndices& T);
+
+/// The tets of each vertex, ascending (compressed rows: tets[offsets[v] .. offsets[v + 1])).
+struct VertexTets {
+  std::vector<int> offsets, tets;
+  /// @pre every id of T is in [0, n_vertices)
+  VertexTets(const TetIndices& T, int n_vertices);
+  std::span<const int> of(int v) const {
+    return {tets.data() + offsets[static_cast<std::size_t>(v)], tets.data() + offsets[static_cast<std::size_t>(v) + 1]};
+  }
+};
 
 /// Some sources orient every tet the other way (the untangling benchmarks of shared/data:
 /// det < 0 at rest). When more than half of the tets have negative volume, swap the last two

@@ -4,8 +4,10 @@
 // et al., "Foldover-free maps in 50 lines of code" (SIGGRAPH 2021), over the free vertices, with
 // their shrinking regularization of det J. Every tet maps from one regular reference tet, the
 // shape flattening's untangling target aims at, or from each tet's own reference shape.
-// Public: placement coding (apps, quantize) repairs its decoded positions with it.
+// Public: placement coding (apps, quantize) and reconstruction repair meshes with it
+// (repair_tangles: free the vertices around the tangles, untangle them among the pinned rest).
 #pragma once
+#include <dihedra/angles/topology.hpp>
 #include <dihedra/core/tet_mesh.hpp>
 
 #include <vector>
@@ -41,5 +43,35 @@ struct UntangleOutcome {
 /// bit for bit). Deterministic.
 UntangleOutcome untangle_positions(const TetIndices& T, Positions& V, const std::vector<char>& pinned,
                                    const UntangleSettings& settings = {});
+
+/// Tunables of repair_tangles.
+struct RepairSettings {
+  int rounds = 6;              ///< rounds at most; each frees one more ring of vertices
+  double volume_ratio = 1e-3;  ///< a tet is clear with more than this of its reference's volume
+  double min_det = 2e-3;       ///< the untangler's floor (UntangleSettings::min_det)
+  const std::vector<char>* fixed = nullptr;  ///< per vertex: never freed (null: none)
+};
+
+struct RepairOutcome {
+  bool repaired = false;              ///< nothing left to repair at the end
+  int bad_before = 0, bad_after = 0;  ///< tets to repair
+  int rounds = 0;
+  int n_moved = 0;                    ///< vertices whose position changed
+};
+
+/// Mend a mesh locally: the tets to repair are those of P that are flat or inverted against
+/// `reference` (at most volume_ratio of the reference tet's volume; not positive where the
+/// reference tet is not), and every tet around an edge that P winds twice (an interior wheel's
+/// angles off 2 pi by more than pi, a boundary wheel's above 2 pi: positive tets alone do not
+/// make an immersion, and flattening cannot unwind such a wheel). Their vertices and the ring
+/// around them are freed, start at their reference positions moved by P's drift from the
+/// reference (interpolated from the pinned vertices; the freed region's own positions keep
+/// their tangle), and are untangled among the pinned rest (untangle_positions, towards each
+/// tet's reference shape, else towards regular tets). While tets remain, one more ring is
+/// freed. Last, each moved vertex that can go back to its old position with everything around
+/// it clear does. P changes only where that helps; deterministic.
+/// @pre reference and P have the rows of `topology`'s vertices; topology is T's
+RepairOutcome repair_tangles(const TetIndices& T, const angles::Topology& topology, const Positions& reference, Positions& P,
+                             const RepairSettings& settings = {});
 
 } // namespace dihedra::flatten

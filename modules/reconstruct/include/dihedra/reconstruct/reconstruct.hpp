@@ -27,6 +27,10 @@ struct Options {
   /// Place by the field's similarity record (simt, Sec. 5.2) when it has one; it takes
   /// precedence over fit_source (an interpolated field's vpos is only a flattening start).
   bool use_similarity = true;
+  /// When the result has inverted or flat tets, or an edge wound twice (a field that flattening
+  /// left inconsistent), mend them locally: flatten::repair_tangles with the result as its own
+  /// reference (the tets around the tangles freed, the rest pinned, FIXV vertices kept).
+  bool untangle = false;
 };
 
 /// Wall-clock seconds per phase. `factor` is CHOLMOD's analysis and factorization (the whole
@@ -48,6 +52,9 @@ struct Report {
   int n_angle_layouts = 0;      ///< tets laid out by the sliver-safe route instead of Appendix C
   int n_isolated_vertices = 0;  ///< vertices used by no tet (placed at their source position or 0)
   int n_inverted = 0;           ///< output tets with negative signed volume
+  int n_inverted_before_untangle = 0;  ///< with Options::untangle: inverted tets before the repair
+  int n_untangle_moved = 0;     ///< with Options::untangle: vertices the repair moved
+  bool untangle_incomplete = false;  ///< with Options::untangle: tangles were left (the repair did not end)
   int n_degenerate = 0;         ///< output tets with near-zero volume (dihedral.hpp tet_quality)
   double max_angle_error_deg = 0;  ///< max |theta_field - theta_output| over all angles, degrees
   double rms_angle_error_deg = 0;  ///< rms of the same differences, degrees
