@@ -106,8 +106,7 @@ void start_from_reference(const TetIndices& T, const Positions& R, const VertexT
 
 /// Untangle the free vertices of P among the tets that have one (the others cannot change):
 /// each tet towards its reference shape and size; when that does not untangle, towards the
-/// regular tet of the mean volume, which L-BFGS handles better on tangled slivers. P changes
-/// only when one of the two untangles.
+/// regular tet of the mean volume, which L-BFGS handles better on tangled slivers.
 void untangle_free(const TetIndices& T, const Positions& R, const std::vector<char>& free, double min_det, Positions& P) {
   std::vector<int> tets, local(static_cast<std::size_t>(P.rows()), -1), global;
   for (Eigen::Index t = 0; t < T.rows(); ++t)
@@ -128,13 +127,16 @@ void untangle_free(const TetIndices& T, const Positions& R, const std::vector<ch
     Rs.row(static_cast<Eigen::Index>(k)) = R.row(global[k]);
     pinned[k] = !free[static_cast<std::size_t>(global[k])];
   }
+  // Partial progress is kept: the caller takes the result only when fewer tets are left to
+  // repair, and the next round starts from it.
   UntangleSettings settings;
   settings.reference = &Rs;
   settings.min_det = min_det;
+  settings.keep_partial = true;
   if (!untangle_positions(sub, X, pinned, settings).untangled) {
     settings.reference = nullptr;
     settings.min_det = 0;
-    if (!untangle_positions(sub, X, pinned, settings).untangled) return;
+    (void)untangle_positions(sub, X, pinned, settings);
   }
   for (std::size_t k = 0; k < global.size(); ++k) P.row(global[k]) = X.row(static_cast<Eigen::Index>(k));
 }

@@ -206,7 +206,7 @@ UntangleOutcome untangle_positions(const TetIndices& T, Positions& V, const std:
     E = energy.value(x);  // the next round starts with the new eps
   }
   out.untangled = out.inverted_after == 0;
-  if (out.untangled) V = energy.positions();
+  if (out.untangled || (s.keep_partial && out.inverted_after < out.inverted_before)) V = energy.positions();
   return out;
 }
 

@@ -30,6 +30,9 @@ struct UntangleSettings {
   /// The untangler goes on until every tet with a free vertex has det J > min_det (with
   /// `reference`: its volume over its reference's), and every other tet is positive.
   double min_det = 0;
+  /// Write V back also when the untangler ends without untangling but with fewer tets below
+  /// the floor than it started with (else V changes only when untangled).
+  bool keep_partial = false;
 };
 
 struct UntangleOutcome {
