@@ -94,3 +94,26 @@ TEST_CASE("reconstruct: angles2mesh exit codes") {
   CHECK(run_command(tool() + " -q " + noisy + " -o " + dir + "/n.mesh") == 0);
   CHECK(run_command(tool() + " -q --method greedy " + noisy + " -o " + dir + "/g.mesh") == 0);
 }
+
+TEST_CASE("reconstruct: angles2mesh --untangle mends a folded field's tets and says so") {
+  // The angles of a cube with one interior vertex pushed through its neighbours (the field
+  // is no longer consistent): without --untangle the output keeps inverted tets and warns;
+  // with it, none is left and the summary counts the vertices moved.
+  TetMesh folded = test::cube_mesh(6, 0.2, 5);
+  folded.V.row(171) += Eigen::RowVector3d(0.22, 0.2, 0.18);
+  format::AngleField f;
+  f.n_vertices = folded.V.rows();
+  f.tets = folded.T;
+  f.angles = angles::dihedral_angles(folded.V, folded.T);
+  const std::string dir = test::temp_dir(), in = dir + "/folded.daf";
+  format::write_angle_field(in, f);
+  std::string log;
+  REQUIRE(run_command(tool() + " " + in + " -o " + dir + "/plain.mesh", &log) == 0);
+  CHECK(test::contains(log, "reconstructed tets are inverted"));
+  REQUIRE(run_command(tool() + " " + in + " --untangle --stats " + dir + "/u.json -o " + dir + "/u.mesh", &log) == 0);
+  CHECK(test::contains(log, "--untangle:"));
+  const TetMesh m = format::read_tet_mesh(dir + "/u.mesh");
+  CHECK(angles::tet_quality(m.V, m.T).n_inverted == 0);
+  const std::string json = slurp(dir + "/u.json");
+  for (const char* key : {"\"inverted_before\"", "\"moved_vertices\"", "\"incomplete\": false"}) CHECK_MESSAGE(test::contains(json, key), key);
+}
