@@ -22,7 +22,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <span>
 #include <utility>
 
 #include <fmt/format.h>
@@ -204,8 +203,8 @@ public:
     return std::all_of(theta, theta + 6, [floor](double a) { return a >= floor && a <= std::numbers::pi - floor; });
   }
   /// A position near p that keeps every tet of v whose other vertices are known positive, by
-  /// cyclic projection onto the half-spaces volume(x) >= margin (the volume is linear in x); p
-  /// itself when it already does or when the projections do not find one.
+  /// cyclic projection onto the half-spaces volume(x) >= margin (the volume is linear in x), or
+  /// p itself, whichever leaves fewer of those tets inverted (then fewer outside their floors).
   Vec positive_position(int v, const Vec& p) const {
     std::vector<HalfSpace> spaces;
     for (const int t : vertex_tets_.of(v)) {
