@@ -7,6 +7,7 @@
 #include "quantize_placement.hpp"
 #include "test_support.hpp"
 
+#include <dihedra/angles/constraints.hpp>
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/angles/summary.hpp>
 #include <dihedra/apps/quantize.hpp>
@@ -160,18 +161,11 @@ TEST_CASE("placement: refused options and damaged streams") {
 
 namespace {
 
-/// Whether every interior edge of P's wheels sums to 2 pi (each wheel wound once).
+/// Whether every interior edge of P's wheels sums to 2 pi (each wheel wound once): the edge
+/// constraints (Eq. 4) within 1e-6.
 bool wound_once(const TetIndices& T, const Positions& P) {
-  const angles::Topology topo = angles::build_topology(T, static_cast<int>(P.rows()));
-  const DihedralAngles theta = angles::dihedral_angles(P, T);
-  for (int e = 0; e < topo.n_edges(); ++e) {
-    if (topo.edge_on_boundary[static_cast<std::size_t>(e)]) continue;
-    double sum = 0;
-    for (int k = topo.wheel_offsets[static_cast<std::size_t>(e)]; k < topo.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k)
-      sum += theta(topo.wheel[static_cast<std::size_t>(k)].tet, topo.wheel[static_cast<std::size_t>(k)].column);
-    if (std::abs(sum - 2 * std::numbers::pi) > 1e-6) return false;
-  }
-  return true;
+  const angles::ConstraintSet set(angles::build_topology(T, static_cast<int>(P.rows())), angles::Prescriptions{});
+  return angles::violations(set, angles::dihedral_angles(P, T)).max[static_cast<std::size_t>(angles::Family::edge)] < 1e-6;
 }
 
 } // namespace

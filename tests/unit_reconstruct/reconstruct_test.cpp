@@ -2,6 +2,7 @@
 // reconstruct(): round trips, noise (Figure 2), fixed vertices, axis rows, degenerate input.
 #include "test_support.hpp"
 
+#include <dihedra/angles/constraints.hpp>
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/angles/topology.hpp>
 #include <dihedra/core/errors.hpp>
@@ -271,17 +272,8 @@ TEST_CASE("reconstruct: --untangle mends the inverted tets of an inconsistent fi
   CHECK(mended.report.n_untangle_moved > 0);
   CHECK(mended.report.n_untangle_moved < mesh.V.rows() / 10);
   // Interior wheels sum to 2 pi: an immersion, not a wound cover.
-  const angles::Topology topo = angles::build_topology(mesh.T, static_cast<int>(mesh.V.rows()));
-  const DihedralAngles theta = angles::dihedral_angles(mended.V, mesh.T);
-  double worst = 0;
-  for (int e = 0; e < topo.n_edges(); ++e) {
-    if (topo.edge_on_boundary[static_cast<std::size_t>(e)]) continue;
-    double sum = 0;
-    for (int k = topo.wheel_offsets[static_cast<std::size_t>(e)]; k < topo.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k)
-      sum += theta(topo.wheel[static_cast<std::size_t>(k)].tet, topo.wheel[static_cast<std::size_t>(k)].column);
-    worst = std::max(worst, std::abs(sum - 2 * std::numbers::pi));
-  }
-  CHECK(worst < 1e-6);
+  const angles::ConstraintSet set(angles::build_topology(mesh.T, static_cast<int>(mesh.V.rows())), angles::Prescriptions{});
+  CHECK(angles::violations(set, angles::dihedral_angles(mended.V, mesh.T)).max[static_cast<std::size_t>(angles::Family::edge)] < 1e-6);
   // A consistent field has nothing to mend.
   const reconstruct::Result clean = reconstruct::reconstruct(field_of(test::cube_mesh(6, 0.2, 5)), o);
   CHECK(clean.report.n_untangle_moved == 0);

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,14 @@ double tet_edge_length_sum(const Positions& V, const TetIndices& T, Index t) {
 // theta_ij = atan2(3 |V| l_ij, -2 N_i . N_j) with area-weighted outward normals N_i (MATH.md;
 // sin theta_ij = 3 V l_ij / (2 a_i a_j)). An inverted tet flips all four normals, which leaves
 // N_i . N_j unchanged.
+double tet_normalized_volume(const std::array<Eigen::Vector3d, 4>& p) {
+  double squares = 0;
+  for (const auto& e : kEdgeVertices) squares += (p[static_cast<std::size_t>(e[0])] - p[static_cast<std::size_t>(e[1])]).squaredNorm();
+  const double l_rms = std::sqrt(squares / 6);
+  const double volume = (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]) / 6;
+  return l_rms > 0 ? 6 * std::numbers::sqrt2 * volume / (l_rms * l_rms * l_rms) : 0.0;
+}
+
 double tet_dihedral_angles(const std::array<Eigen::Vector3d, 4>& p, double* theta) {
   std::array<Eigen::Vector3d, 4> N;
   for (int f = 0; f < 4; ++f) {

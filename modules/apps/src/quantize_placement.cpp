@@ -58,15 +58,6 @@ double angle_at_edge(const EdgeFrame& f, const Vec& x) {
   return std::atan2(r.dot(f.n), r.dot(f.w));
 }
 
-/// 6 sqrt 2 |V| / l_rms^3: 1 for the regular tet, 0 for a flat one; signed.
-double normalized_volume(const std::array<Vec, 4>& p) {
-  double squares = 0;
-  for (const auto& e : kEdgeVertices) squares += (p[static_cast<std::size_t>(e[0])] - p[static_cast<std::size_t>(e[1])]).squaredNorm();
-  const double l_rms = std::sqrt(squares / 6);
-  const double volume = (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]) / 6;
-  return l_rms > 0 ? 6 * std::numbers::sqrt2 * volume / (l_rms * l_rms * l_rms) : 0.0;
-}
-
 /// A placed tet must be at least this positive (normalized volume): a flat tet has no angles
 /// that flattening could keep.
 constexpr double kMinNormalizedVolume = 1e-6;
@@ -168,7 +159,7 @@ public:
         p[static_cast<std::size_t>(i)] = P_.row(u).transpose();
       }
       if (!others_known) continue;
-      if (!(normalized_volume(p) > kMinNormalizedVolume)) ++out.inverted;
+      if (!(angles::tet_normalized_volume(p) > kMinNormalizedVolume)) ++out.inverted;
       else if (!angle_floor_.empty() && !within_floor(p, angle_floor_[static_cast<std::size_t>(t)])) ++out.outside_floor;
     }
     return out;
@@ -193,7 +184,7 @@ public:
         if (u != v) others_known = others_known && known;
         p[static_cast<std::size_t>(i)] = u == v ? x : known ? Vec(P_.row(u).transpose()) : Vec(preview_->row(u).transpose());
       }
-      if (!others_known && !(normalized_volume(p) > kMinNormalizedVolume)) ++count;
+      if (!others_known && !(angles::tet_normalized_volume(p) > kMinNormalizedVolume)) ++count;
     }
     return count;
   }

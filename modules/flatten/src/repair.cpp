@@ -19,9 +19,9 @@ namespace {
 
 using Vec = Eigen::Vector3d;
 
-double volume_of(const TetIndices& T, const Positions& P, Eigen::Index t) {
-  const Vec a = P.row(T(t, 0)).transpose();
-  return (Vec(P.row(T(t, 1)).transpose()) - a).cross(Vec(P.row(T(t, 2)).transpose()) - a).dot(Vec(P.row(T(t, 3)).transpose()) - a) / 6;
+/// An edge wound once: its wheel's angles sum to about 2 pi inside, to below 2 pi on the boundary.
+bool wound_once(double sum, bool interior) {
+  return interior ? std::abs(sum - 2 * std::numbers::pi) < std::numbers::pi : sum < 2 * std::numbers::pi;
 }
 
 /// What the repair asks of positions P: every tet clear of flat against its reference, and
@@ -33,23 +33,28 @@ public:
   const VertexTets& vertex_tets() const { return vertex_tets_; }
 
   bool tet_clear(const Positions& P, Eigen::Index t) const {
-    return volume_of(T_, P, t) > volume_ratio_ * std::max(volume_of(T_, reference_, t), 0.0);
+    const Eigen::Vector4i tet = T_.row(t).transpose();
+    return signed_volume(P, tet) > volume_ratio_ * std::max(signed_volume(reference_, tet), 0.0);
   }
-  bool edge_clear(const Positions& P, int e) const {
+  /// Whether edge e is wound once, its wheel's angles given by angle(tet, column).
+  template <class Angle>
+  bool edge_clear(int e, const Angle& angle) const {
     double sum = 0;
     for (int k = topo_.wheel_offsets[static_cast<std::size_t>(e)]; k < topo_.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k) {
       const angles::WheelEntry& w = topo_.wheel[static_cast<std::size_t>(k)];
-      sum += angle(P, w.tet, w.column);
+      sum += angle(w.tet, w.column);
     }
-    const bool interior = !topo_.edge_on_boundary[static_cast<std::size_t>(e)];
-    return interior ? std::abs(sum - 2 * std::numbers::pi) < std::numbers::pi : sum < 2 * std::numbers::pi;
+    return wound_once(sum, !topo_.edge_on_boundary[static_cast<std::size_t>(e)]);
   }
-  /// The tets to repair: those not clear, and every tet around an edge not wound once.
+  /// The tets to repair: those not clear, and every tet around an edge not wound once (the
+  /// angles of every tet computed once).
   std::vector<int> bad_tets(const Positions& P) const {
     std::vector<char> bad(static_cast<std::size_t>(T_.rows()), 0);
     for (Eigen::Index t = 0; t < T_.rows(); ++t) bad[static_cast<std::size_t>(t)] = !tet_clear(P, t);
+    const DihedralAngles theta = angles::dihedral_angles(P, T_);
+    const auto angle = [&theta](int t, int column) { return theta(t, column); };
     for (int e = 0; e < topo_.n_edges(); ++e)
-      if (!edge_clear(P, e))
+      if (!edge_clear(e, angle))
         for (int k = topo_.wheel_offsets[static_cast<std::size_t>(e)]; k < topo_.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k)
           bad[static_cast<std::size_t>(topo_.wheel[static_cast<std::size_t>(k)].tet)] = 1;
     std::vector<int> out;
@@ -57,24 +62,25 @@ public:
       if (bad[static_cast<std::size_t>(t)]) out.push_back(t);
     return out;
   }
-  /// Whether every tet of v and every edge of those tets is clear.
+  /// Whether every tet of v and every edge of those tets is clear (the angles of the tets
+  /// around those edges only: one vertex moved).
   bool vertex_clear(const Positions& P, int v) const {
+    const auto angle = [&](int t, int column) {
+      std::array<Vec, 4> p;
+      for (int i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = P.row(T_(t, i)).transpose();
+      double theta[6];
+      (void)angles::tet_dihedral_angles(p, theta);
+      return theta[column];
+    };
     for (const int t : vertex_tets_.of(v)) {
       if (!tet_clear(P, t)) return false;
       for (int c = 0; c < 6; ++c)
-        if (!edge_clear(P, topo_.edge_of_angle(t, c))) return false;
+        if (!edge_clear(topo_.edge_of_angle(t, c), angle)) return false;
     }
     return true;
   }
 
 private:
-  double angle(const Positions& P, int t, int column) const {
-    std::array<Vec, 4> p;
-    for (int i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = P.row(T_(t, i)).transpose();
-    double theta[6];
-    (void)angles::tet_dihedral_angles(p, theta);
-    return theta[column];
-  }
   const TetIndices& T_;
   const angles::Topology& topo_;
   const Positions& reference_;

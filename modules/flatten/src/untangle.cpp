@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <dihedra/flatten/untangle.hpp>
 
+#include <dihedra/angles/dihedral.hpp>
+
 
 #include "lbfgs.hpp"
 #include "problem.hpp"  // kParallelTets
@@ -8,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -54,11 +57,8 @@ std::optional<Eigen::Matrix<double, 4, 3>> own_gradients(const Eigen::Matrix<dou
   for (int i = 0; i < 3; ++i) edges.row(i) = X.row(i + 1) - X.row(0);
   const double volume = edges.determinant() / 6;
   if (!(volume > 0)) return std::nullopt;
-  double squares = edges.squaredNorm();
-  for (int i = 1; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j) squares += (X.row(i) - X.row(j)).squaredNorm();
-  const double l_rms = std::sqrt(squares / 6);
-  if (6 * std::sqrt(2.0) * volume / (l_rms * l_rms * l_rms) < kWellShaped) return reference_gradients(volume);
+  const std::array<Eigen::Vector3d, 4> corners{X.row(0).transpose(), X.row(1).transpose(), X.row(2).transpose(), X.row(3).transpose()};
+  if (angles::tet_normalized_volume(corners) < kWellShaped) return reference_gradients(volume);
   Eigen::Matrix<double, 4, 3> S;
   S << -1, -1, -1, 1, 0, 0, 0, 1, 0, 0, 0, 1;
   return S * edges.inverse().transpose();

@@ -23,6 +23,10 @@ using SolidAngles = Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor>;
 /// dihedral_angles does; returns its signed volume.
 double tet_dihedral_angles(const std::array<Eigen::Vector3d, 4>& p, double* theta);
 
+/// 6 sqrt 2 V / l_rms^3 of the tet with corners p (l_rms the rms of its six edge lengths): 1 for
+/// the regular tet, 0 for a flat one, negative for an inverted one; 0 when every edge is 0.
+double tet_normalized_volume(const std::array<Eigen::Vector3d, 4>& p);
+
 /// Solid angles from dihedral angles (linear, Sec. 3 "Objective Function").
 [[nodiscard]] SolidAngles solid_angles(const DihedralAngles& theta);
 
