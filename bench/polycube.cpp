@@ -10,8 +10,10 @@
 // against tets.
 // --match S (repeatable) keeps the surfaces whose name contains S; --edit-only stops after
 // angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces);
-// --deformation-steps 0 starts flattening from the source instead of the deformation.
-// Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--no-dataset] [--no-spheres]
+// --deformation-steps 0 starts flattening from the source instead of the deformation;
+// --free-deformation-steps N labels a label-free deformation of the source instead (PolycubeOptions).
+// Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--free-deformation-steps N]
+//                 [--no-dataset] [--no-spheres]
 //                 [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
 #include "test_support.hpp"
@@ -63,6 +65,7 @@ bool g_relax = true;       ///< --no-relax: flatten keeps theta_b for every tet 
 bool g_verbose = false;    ///< --verbose: flatten's progress on stderr, every 10th iteration
 double g_smoothing = -1;   ///< --smoothing W: weight of the automatic labels' smoothing (default: PolycubeOptions')
 int g_deformation_steps = -1;  ///< --deformation-steps N: the start deformation's Newton steps (0: from the source)
+int g_free_steps = -1;         ///< --free-deformation-steps N: the label-free deformation's steps (0: labels from the source)
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
 /// stops (OutOfTime, reported in the row) when TetGen, the set-up and flattening have taken
@@ -85,6 +88,7 @@ Row run(const std::string& path, long target_tets, double budget) {
   dihedra::apps::PolycubeOptions po;
   if (g_smoothing >= 0) po.smoothing = g_smoothing;
   if (g_deformation_steps >= 0) po.deformation_iterations = g_deformation_steps;
+  if (g_free_steps >= 0) po.free_deformation_iterations = g_free_steps;
   const auto prep = dihedra::apps::prepare_polycube(field, {}, po);
   r.t_edit = since(t);
   r.genus = prep.genus;
@@ -92,8 +96,8 @@ Row run(const std::string& path, long target_tets, double budget) {
   r.invalid_patches = prep.n_invalid_patches + prep.n_height_conflicts;  // "(bad)": turning number or heights
   r.tets = static_cast<int>(field.tets.rows());
   if (g_verbose)
-    fmt::print(stderr, "  deformation: {} Newton steps, {} inverted, plane gap {:.2e} of the diagonal\n", prep.deformation_iterations,
-               prep.deformation_inverted, prep.deformation_gap);
+    fmt::print(stderr, "  labels: {} tries, {} relabelled; deformation: {} free-axis and {} labelled Newton steps, {} inverted, plane gap {:.2e} of the diagonal\n",
+               prep.n_label_tries, prep.n_relabelled, prep.free_deformation_iterations, prep.deformation_iterations, prep.deformation_inverted, prep.deformation_gap);
   if (g_edit_only) {
     std::snprintf(r.error, sizeof r.error, "edit only: %d unresolved, %d relabelled, %d vertices added", prep.n_unresolved,
                   prep.n_relabelled, prep.n_vertices_added);
@@ -200,6 +204,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--smoothing") && i + 1 < argc) g_smoothing = dihedra::test::bench_option_value(argv, i);
     else if (!std::strcmp(argv[i], "--deformation-steps") && i + 1 < argc)
       g_deformation_steps = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
+    else if (!std::strcmp(argv[i], "--free-deformation-steps") && i + 1 < argc)
+      g_free_steps = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

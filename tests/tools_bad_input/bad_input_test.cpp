@@ -348,6 +348,7 @@ std::vector<Row> make_table(const Fixture& f) {
       {"angles-edit", edit + " -q prescribe " + f.daf + " -o {OUT}", "--edges"},
       {"angles-edit", edit + " -q frobnicate " + f.daf + " -o {OUT}", "frobnicate"},
       {"angles-edit", edit + " -q polycube " + f.daf + " --deformation-steps -5 -o {OUT}", "--deformation-steps"},
+      {"angles-edit", edit + " -q polycube " + f.daf + " --free-deformation-steps x -o {OUT}", "--free-deformation-steps"},
       {"angles-flatten", flatten + " -q " + f.daf + " --solver newton -o {OUT}", "--solver"},
       {"angles-flatten", flatten + " -q " + f.daf + " --tol 0 -o {OUT}", "--tol"},
       {"angles-flatten", flatten + " -q " + f.daf + " --theta-b nan -o {OUT}", "--theta-b"},

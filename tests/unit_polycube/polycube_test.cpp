@@ -230,6 +230,23 @@ format::AngleField labelled_ball(int cells_across) {
   (void)apps::prepare_polycube(field, {}, o);
   return field;
 }
+
+/// The largest error of `gradient` against central differences of `energy` at X, over every
+/// stride-th vertex, relative to max(1, |entry|).
+double worst_gradient_error(const std::function<double(const Eigen::MatrixXd&)>& energy, const Eigen::MatrixXd& X,
+                            const Eigen::MatrixXd& gradient, int stride) {
+  const double h = 1e-6;
+  double worst = 0;
+  for (Eigen::Index v = 0; v < X.rows(); v += stride)
+    for (int a = 0; a < 3; ++a) {
+      Eigen::MatrixXd Xp = X, Xm = X;
+      Xp(v, a) += h;
+      Xm(v, a) -= h;
+      const double fd = (energy(Xp) - energy(Xm)) / (2 * h);
+      worst = std::max(worst, std::abs(fd - gradient(v, a)) / std::max(1.0, std::abs(gradient(v, a))));
+    }
+  return worst;
+}
 } // namespace
 
 TEST_CASE("polycube deformation: the energy's gradient matches central differences") {
@@ -257,17 +274,7 @@ TEST_CASE("polycube deformation: the energy's gradient matches central differenc
     const double E = energy(*sums, X, &g);
     REQUIRE(std::isfinite(E));
     CHECK(E > 0);
-    const double h = 1e-6;
-    double worst = 0;
-    for (Eigen::Index v = 0; v < X.rows(); v += 7)
-      for (int a = 0; a < 3; ++a) {
-        Eigen::MatrixXd Xp = X, Xm = X;
-        Xp(v, a) += h;
-        Xm(v, a) -= h;
-        const double fd = (energy(*sums, Xp) - energy(*sums, Xm)) / (2 * h);
-        worst = std::max(worst, std::abs(fd - g(v, a)) / std::max(1.0, std::abs(g(v, a))));
-      }
-    CHECK(worst < 1e-5);
+    CHECK(worst_gradient_error([&](const Eigen::MatrixXd& at) { return energy(*sums, at); }, X, g, 7) < 1e-5);
   }
   // At the rest shape the elastic part is 0 and the gradient of a misaligned ball is not.
   Eigen::MatrixXd g0;
@@ -284,7 +291,7 @@ TEST_CASE("polycube deformation: a ball turns its boundary normals towards their
   const format::AngleField field = labelled_ball(6);
   const Positions& V = *field.positions;
   const auto before = apps::normal_deviation(V, field.tets, field.face_labels);
-  const apps::detail::Deformation d = apps::detail::polycube_deformation(V, field.tets, field.face_labels, field.edge_sums, 100);
+  const apps::detail::Deformation d = apps::detail::polycube_deformation(V, V, field.tets, field.face_labels, field.edge_sums, 100);
   const auto after = apps::normal_deviation(d.V, field.tets, field.face_labels);
   INFO("mean normal deviation " << before.mean_deg << " -> " << after.mean_deg << " deg, max " << before.max_deg << " -> "
                                 << after.max_deg << ", " << d.iterations << " steps");
@@ -302,6 +309,63 @@ TEST_CASE("polycube deformation: a ball turns its boundary normals towards their
   CHECK(r.deformation_gap < 0.05);  // every patch nearly in its plane
   CHECK(apps::normal_deviation(*prepared.positions, prepared.tets, prepared.face_labels).mean_deg < 0.1 * before.mean_deg);
   CHECK((angles::dihedral_angles(*prepared.positions, prepared.tets) - prepared.angles).cwiseAbs().maxCoeff() > 0.1);
+}
+
+TEST_CASE("free-axis deformation: the L1 energy's gradient matches central differences, and it vanishes on an axis-aligned box") {
+  const TetMesh ball = apps::ball_mesh(3);
+  const Positions& V = ball.V;
+  Eigen::MatrixXd X = V;
+  for (Eigen::Index v = 0; v < X.rows(); ++v)
+    X.row(v) += 0.03 * Eigen::RowVector3d(std::sin(3 * V(v, 1)), std::cos(2 * V(v, 2)), std::sin(V(v, 0) + V(v, 1)));
+  const double weight = 0.7, smoothing = 0.05;
+  Eigen::MatrixXd g;
+  const double E = apps::detail::free_axis_energy(V, ball.T, X, weight, smoothing, &g);
+  REQUIRE(std::isfinite(E));
+  const auto energy = [&](const Eigen::MatrixXd& at) { return apps::detail::free_axis_energy(V, ball.T, at, weight, smoothing); };
+  CHECK(worst_gradient_error(energy, X, g, 5) < 1e-5);
+  // On an axis-aligned box at rest each face's smoothed |N|_1 - |N| is exactly 2 delta, delta =
+  // smoothing x its area; turned 30 degrees about z (and compared at rest) it is more.
+  const TetMesh box = apps::box_mesh(3, 2, 2, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2, 1, 1));
+  const double box_area = 2 * (2 * 1 + 2 * 1 + 1 * 1);
+  CHECK(apps::detail::free_axis_energy(box.V, box.T, box.V, weight, smoothing) ==
+        doctest::Approx(weight * 2 * smoothing * box_area).epsilon(1e-9));
+  const Positions turned = box.V * Eigen::AngleAxisd(kPi / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  CHECK(apps::detail::free_axis_energy(turned, box.T, turned, weight, smoothing) > 1.5 * weight * 2 * smoothing * box_area);
+  Eigen::MatrixXd flipped = V;
+  flipped.col(0) *= -1;
+  CHECK(std::isinf(apps::detail::free_axis_energy(V, ball.T, flipped, weight, smoothing)));
+}
+
+TEST_CASE("free-axis deformation: a ball becomes nearly a cube without labels, and its labels are a valid cube's") {
+  const TetMesh ball = apps::ball_mesh(6);
+  const std::vector<Eigen::Matrix3d> identity{Eigen::Matrix3d::Identity()};
+  const double before = apps::detail::free_axis_energy(ball.V, ball.T, ball.V, 1.0, 0.0);
+  const apps::detail::Deformation d = apps::detail::free_axis_deformation(ball.V, ball.T, identity, 100);
+  const double after = apps::detail::free_axis_energy(ball.V, ball.T, d.V, 1.0, 0.0) -
+                       apps::detail::free_axis_energy(ball.V, ball.T, d.V, 0.0, 0.0);  // alignment only
+  INFO("sum |N|_1 - |N|: " << before << " -> " << after << " in " << d.iterations << " steps");
+  CHECK(d.iterations > 0);
+  CHECK(d.n_inverted == 0);
+  CHECK(angles::tet_quality(d.V, ball.T).n_inverted == 0);
+  CHECK(after < 0.05 * before);
+  // Through prepare_polycube: the labels are the deformed normals' nearest axes (cleaned up), a
+  // cube's six patches, and VPOS is the labelled deformation from there (patches within 5% of
+  // the diagonal from their planes).
+  format::AngleField field = angles::angle_field_of(ball);
+  apps::PolycubeOptions o;
+  o.free_deformation_iterations = 100;
+  o.deformation_iterations = 100;
+  const apps::PolycubeReport r = apps::prepare_polycube(field, {}, o);
+  INFO("labels: " << r.n_label_tries << " tries, " << r.n_relabelled << " relabelled, " << r.n_vertices_added
+                  << " vertices added, plane gap " << r.deformation_gap);
+  CHECK(r.free_deformation_iterations > 0);
+  CHECK(r.n_patches == 6);
+  CHECK(r.n_invalid_patches == 0);
+  CHECK(r.n_height_conflicts == 0);
+  CHECK(r.n_concave_edges == 0);
+  CHECK(r.deformation_gap < 0.05);
+  CHECK(angles::tet_quality(*field.positions, field.tets).n_inverted == 0);
+  CHECK(apps::normal_deviation(*field.positions, field.tets, field.face_labels).mean_deg < 5);
 }
 
 namespace {
@@ -491,28 +555,37 @@ std::string box_obj(double turn_deg, const char* odd_group = nullptr) {
 } // namespace
 
 #ifdef DIHEDRA_WITH_TETGEN
-TEST_CASE("polycube pipeline from the deformation: angles-edit polycube --deformation-steps 100 | angles-flatten | angles2mesh") {
+TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free-deformation-steps 100] --deformation-steps 100 | "
+          "angles-flatten | angles2mesh") {
   if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
     MESSAGE("skipped: the tools are not built");
     return;
   }
   const std::string dir = test::temp_dir(), sphere = test::source_dir() + "/data/sphere.off";
-  const std::string cmd = test::tool("mesh2angles") + " -q " + sphere + " | " + test::tool("angles-edit") +
-                          " -q polycube --deformation-steps 100 --write-labels " + dir + "/used.labels --stats " + dir +
-                          "/edit.json | " + test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q -o " + dir +
-                          "/cube.mesh";
-  std::string log;
-  REQUIRE(test::run_command("bash -o pipefail -c '" + cmd + "'", &log) == 0);
-  const std::string edit = test::slurp(dir + "/edit.json");
-  const auto at = edit.find("\"deformation\"");
-  REQUIRE(at != std::string::npos);
-  const auto steps = edit.find("\"steps\": ", at);
-  REQUIRE(steps != std::string::npos);
-  CHECK(std::atoi(edit.c_str() + steps + 9) > 0);
-  const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
-  CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
-  const auto used = format::labels_for_boundary(format::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
-  CHECK(apps::normal_deviation(cube.V, cube.T, used).max_deg < 1.0);
+  // The labelled deformation from the source, then the free-axis one giving the labels first.
+  for (const std::string free : {"", "--free-deformation-steps 100 "}) {
+    CAPTURE(free);
+    const std::string cmd = test::tool("mesh2angles") + " -q " + sphere + " | " + test::tool("angles-edit") + " -q polycube " +
+                            free + "--deformation-steps 100 --write-labels " + dir + "/used.labels --stats " + dir +
+                            "/edit.json | " + test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q -o " + dir +
+                            "/cube.mesh";
+    std::string log;
+    REQUIRE(test::run_command("bash -o pipefail -c '" + cmd + "'", &log) == 0);
+    const std::string edit = test::slurp(dir + "/edit.json");
+    const auto at = edit.find("\"deformation\"");
+    REQUIRE(at != std::string::npos);
+    const auto count = [&](const std::string& key) {
+      const auto k = edit.find("\"" + key + "\": ", at);
+      REQUIRE(k != std::string::npos);
+      return std::atoi(edit.c_str() + k + key.size() + 4);
+    };
+    CHECK(count("steps") > 0);
+    CHECK((count("free_steps") > 0) == !free.empty());
+    const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
+    CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
+    const auto used = format::labels_for_boundary(format::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
+    CHECK(apps::normal_deviation(cube.V, cube.T, used).max_deg < 1.0);
+  }
 }
 
 TEST_CASE("polycube: OBJ groups named by axis are the labels (mesh2angles | angles-edit polycube | ... | angles2mesh)") {

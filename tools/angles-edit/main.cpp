@@ -75,10 +75,14 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
             r.n_vertices_added, r.n_tets_added);
   cli::note("polycube: boundary edges {} flat (pi), {} convex (pi/2), {} concave (3pi/2); theta_b {:.4f} rad", r.n_flat_edges,
             r.n_convex_edges, r.n_concave_edges, r.theta_bound);
-  if (opt.deformation_iterations > 0)
-    cli::note("polycube: start of flattening (VPOS): {}", r.deformation_iterations > 0 && r.deformation_inverted == 0
-        ? fmt::format("a locally injective deformation towards the polycube ({} Newton steps, patches within {:.2g} of the "
-                      "diagonal from a plane)", r.deformation_iterations, r.deformation_gap)
+  if (opt.free_deformation_iterations > 0)
+    cli::note("polycube: labels and convexity {}", r.free_deformation_iterations > 0
+        ? fmt::format("from a locally injective deformation towards some polycube ({} Newton steps, no labels)", r.free_deformation_iterations)
+        : std::string("from the source (the free-axis deformation made no step)"));
+  if (opt.deformation_iterations > 0 || r.free_deformation_iterations > 0)
+    cli::note("polycube: start of flattening (VPOS): {}", (r.deformation_iterations > 0 && r.deformation_inverted == 0) || r.free_deformation_iterations > 0
+        ? fmt::format("a locally injective deformation towards the polycube ({} + {} Newton steps, patches within {:.2g} of the "
+                      "diagonal from a plane)", r.free_deformation_iterations, r.deformation_iterations, r.deformation_gap)
         : std::string("the source (the deformation made no step)"));
   if (r.n_invalid_patches) cli::warn("polycube: {} patches cannot be axis-aligned polygons (turning number): flattening will not meet every constraint", r.n_invalid_patches);
   if (r.n_height_conflicts)
@@ -115,6 +119,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("edges.convex", r.n_convex_edges);
   st.set("edges.concave", r.n_concave_edges);
   st.set("theta_b", V{r.theta_bound});
+  st.set("deformation.free_steps", r.free_deformation_iterations);
   st.set("deformation.steps", r.deformation_iterations);
   st.set("deformation.plane_gap", V{r.deformation_gap});
   st.set("genus", r.genus);
@@ -187,6 +192,12 @@ int main(int argc, char** argv) {
   polycube->add_option("--deformation-steps", pc.deformation_iterations,
                        "Newton steps of the locally injective deformation towards the polycube that becomes VPOS, the start "
                        "of angles-flatten; 0 keeps the source positions")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  polycube->add_option("--free-deformation-steps", pc.free_deformation_iterations,
+                       "automatic labels: Newton steps of a locally injective deformation towards some polycube, without labels "
+                       "(L1 energy of the boundary normals), before labelling; the labels are its nearest axes, the convexity "
+                       "of patch boundaries is read from it, and it starts angles-flatten; 0 labels the source")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   polycube->add_flag("--cleanup", pc.cleanup_given_labels, "clean up given labels too (automatic labels always are)");

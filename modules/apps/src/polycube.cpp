@@ -501,18 +501,18 @@ std::map<Key2, double> boundary_edge_sums(const Surface& s, const Positions& V, 
 }
 
 // Midpoint splits of edges on a growing mesh, carrying the boundary labels and the prescribed
-// sums of interior edges to the halves.
+// sums of interior edges to the halves. `shape` is split alongside V: the geometry the labels
+// and convexity are read from (V itself, or a deformation of it; a piecewise linear map takes
+// midpoints to midpoints, so both stay one map).
 struct Splitter {
-  std::vector<Eigen::Vector3d> V;
+  std::vector<Eigen::Vector3d> V, shape;
   std::vector<Eigen::Vector4i> T;
   std::vector<std::vector<int>> incident;  // vertex -> tets
   std::map<Key3, int> labels;
   std::map<Key2, double> interior_sums;
   int n_splits = 0;
 
-  Splitter(const Positions& P, const TetIndices& tets) {
-    V.resize(static_cast<std::size_t>(P.rows()));
-    for (Eigen::Index v = 0; v < P.rows(); ++v) V[v] = P.row(v).transpose();
+  Splitter(const Positions& P, const Positions& geometry, const TetIndices& tets) : V(rows(P)), shape(rows(geometry)) {
     T.resize(static_cast<std::size_t>(tets.rows()));
     incident.assign(V.size(), {});
     for (Eigen::Index t = 0; t < tets.rows(); ++t) {
@@ -525,9 +525,16 @@ struct Splitter {
     for (std::size_t t = 0; t < T.size(); ++t) out.row(static_cast<Eigen::Index>(t)) = T[t].transpose();
     return out;
   }
-  Positions positions() const {
-    Positions out(static_cast<Eigen::Index>(V.size()), 3);
-    for (std::size_t v = 0; v < V.size(); ++v) out.row(static_cast<Eigen::Index>(v)) = V[v].transpose();
+  Positions positions() const { return matrix(V); }
+  Positions shape_positions() const { return matrix(shape); }
+  static std::vector<Eigen::Vector3d> rows(const Positions& P) {
+    std::vector<Eigen::Vector3d> out(static_cast<std::size_t>(P.rows()));
+    for (Eigen::Index v = 0; v < P.rows(); ++v) out[v] = P.row(v).transpose();
+    return out;
+  }
+  static Positions matrix(const std::vector<Eigen::Vector3d>& rows) {
+    Positions out(static_cast<Eigen::Index>(rows.size()), 3);
+    for (std::size_t v = 0; v < rows.size(); ++v) out.row(static_cast<Eigen::Index>(v)) = rows[v].transpose();
     return out;
   }
   static bool has(const Eigen::Vector4i& t, int v) { return t[0] == v || t[1] == v || t[2] == v || t[3] == v; }
@@ -544,6 +551,7 @@ struct Splitter {
     if (around.empty()) return false;
     const int w = static_cast<int>(V.size());
     V.push_back((V[u] + V[v]) / 2);
+    shape.push_back((shape[u] + shape[v]) / 2);
     incident.emplace_back();
     for (const int t : around) {
       // Labelled boundary faces of t on the edge: (u, v, c) -> (u, w, c), (w, v, c).
@@ -678,6 +686,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   std::vector<int> lab(nf, -1);
   const auto& source = !given.empty() ? given : field.face_labels;
   report.label_source = !given.empty() ? "file" : (!field.face_labels.empty() ? "field" : "automatic");
+  Positions geometry = *field.positions;  // where the labels and the convexity are read
   if (!source.empty()) {
     std::map<Key3, int> index;
     for (int f = 0; f < nf; ++f) index[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = f;
@@ -693,13 +702,19 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
       if (lab[f] < 0)
         throw InvalidInput(fmt::format("polycube: boundary triangle {} {} {} has no label ({} of {} labelled)", s.F(f, 0),
                                        s.F(f, 1), s.F(f, 2), source.size(), nf));
-    if (options.cleanup_given_labels) report.n_relabelled = cleanup(s, *field.positions, lab, options);
+    if (options.cleanup_given_labels) report.n_relabelled = cleanup(s, geometry, lab, options);
   } else {
-    lab = automatic_labels(s, *field.positions, options, report);
+    if (options.free_deformation_iterations > 0) {
+      const auto d = detail::free_axis_deformation(*field.positions, field.tets, label_frames(options.max_label_frames),
+                                                   options.free_deformation_iterations);
+      report.free_deformation_iterations = d.iterations;
+      if (d.iterations > 0 && d.n_inverted == 0) geometry = d.V;
+    }
+    lab = automatic_labels(s, geometry, options, report);
   }
 
   // Combinatorial corrections: split until no tet, face or edge is forced to degenerate.
-  Splitter sp(*field.positions, field.tets);
+  Splitter sp(*field.positions, geometry, field.tets);
   for (int f = 0; f < nf; ++f) sp.labels[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = lab[f];
   {
     const auto topo0 = angles::build_topology(field.tets, n_vertices);
@@ -715,14 +730,14 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   for (int round = 0;; ++round) {
     const TetIndices T = sp.tets();
     const int nv = static_cast<int>(sp.V.size());
-    const Positions V = sp.positions();
+    const Positions V = sp.positions(), shape = sp.shape_positions();
     topo = angles::build_topology(T, nv);
     s = build_surface(T, nv);
     lab.assign(static_cast<std::size_t>(s.F.rows()), 0);
     for (Eigen::Index f = 0; f < s.F.rows(); ++f) lab[f] = sp.labels.at(key3(s.F(f, 0), s.F(f, 1), s.F(f, 2)));
     P = find_patches(s, lab);
     report.n_flat_edges = report.n_convex_edges = report.n_concave_edges = 0;
-    sums = boundary_edge_sums(s, V, lab, P, &report);
+    sums = boundary_edge_sums(s, shape, lab, P, &report);
     if (round == options.max_split_rounds) break;
     const auto vp = vertex_patches(s, P);
     std::vector<std::pair<int, int>> todo;
@@ -834,7 +849,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   }
   report.n_patches = P.count();
   {
-    const auto boundaries = patch_boundaries(s, lab, P, pair_turns(s, sp.positions(), lab, P));
+    const auto boundaries = patch_boundaries(s, lab, P, pair_turns(s, sp.shape_positions(), lab, P));
     const auto turning = detail::bad_turning(P.label, boundaries);
     report.n_invalid_patches = static_cast<int>(std::count(turning.begin(), turning.end(), 1));
     report.n_height_conflicts = detail::height_conflicts(P.label, boundaries);
@@ -866,14 +881,21 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   field.similarity.reset();
   field.theta_bound = bound;
   report.theta_bound = bound;
+  // VPOS, the start of flattening: the free-axis deformation when it gave the labels, then the
+  // labelled deformation from there; the angles stay the source's.
+  Positions start = sp.shape_positions();
+  report.deformation_gap = patch_plane_gap(s, P, start);
   if (options.deformation_iterations > 0) {
-    auto d = detail::polycube_deformation(*field.positions, field.tets, field.face_labels, field.edge_sums,
+    auto d = detail::polycube_deformation(*field.positions, start, field.tets, field.face_labels, field.edge_sums,
                                           options.deformation_iterations);
     report.deformation_iterations = d.iterations;
     report.deformation_inverted = d.n_inverted;
-    report.deformation_gap = patch_plane_gap(s, P, d.V);
-    if (d.iterations > 0 && d.n_inverted == 0) field.positions = std::move(d.V);
+    if (d.iterations > 0 && d.n_inverted == 0) {
+      start = std::move(d.V);
+      report.deformation_gap = patch_plane_gap(s, P, start);
+    }
   }
+  field.positions = std::move(start);
   return report;
 }
 

@@ -50,7 +50,8 @@ RestTets rest_tets(const Positions& V, const TetIndices& T) {
 /// axis direction of their label.
 struct LabelledFaces {
   std::vector<Eigen::Vector3i> F;
-  std::vector<Eigen::Vector3d> axis;
+  std::vector<Eigen::Vector3d> axis;  ///< empty: the axes are free (free_axis_deformation)
+  std::vector<double> smoothing;      ///< free axes: per face, the delta of the smoothed |.| (an area)
 };
 
 LabelledFaces labelled_faces(const std::vector<format::FaceLabel>& labels) {
@@ -115,13 +116,48 @@ Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& v) {
   return m;
 }
 
+/// A labelled face's misalignment |N| - N . axis (N its area vector); with its gradient in N and
+/// the Hessian of |N|, (I - n n^T) / |N| (positive semidefinite: the term is convex in N), when asked.
+double misalignment(const Eigen::Vector3d& N, const Eigen::Vector3d& axis, Eigen::Vector3d* gradient, Eigen::Matrix3d* H) {
+  const double area = N.norm();
+  if (gradient) gradient->setZero(), H->setZero();
+  if (!(area > 0)) return 0;
+  const Eigen::Vector3d n = N / area;
+  if (gradient) *gradient = n - axis, *H = (Eigen::Matrix3d::Identity() - n * n.transpose()) / area;
+  return area - N.dot(axis);
+}
+
+/// A face's distance from every axis, |N|_1 - |N|_2 (L1 polycube energy, Huang et al. 2014,
+/// less the area so that shrinking does not pay): 0 exactly when N lies on an axis. Both norms
+/// are smoothed by delta (|x| ~ sqrt(x^2 + delta^2)); with its gradient in N and the positive
+/// part of its Hessian in N, when asked.
+double free_misalignment(const Eigen::Vector3d& N, double delta, Eigen::Vector3d* gradient, Eigen::Matrix3d* H) {
+  const double d2 = delta * delta, r = std::sqrt(N.squaredNorm() + d2);
+  double E = -r;
+  for (int i = 0; i < 3; ++i) E += std::sqrt(N[i] * N[i] + d2);
+  if (!gradient || !(r > 0)) {
+    if (gradient) gradient->setZero(), H->setZero();
+    return E;
+  }
+  *gradient = -N / r;
+  *H = -(Eigen::Matrix3d::Identity() * r * r - N * N.transpose()) / (r * r * r);
+  for (int i = 0; i < 3; ++i) {
+    const double a = std::sqrt(N[i] * N[i] + d2);
+    if (!(a > 0)) continue;  // delta = 0 and N on a plane: a kink, no curvature to model
+    (*gradient)[i] += N[i] / a;
+    (*H)(i, i) += d2 / (a * a * a);
+  }
+  *H = positive_part<3>(*H);
+  return E;
+}
+
 /// The energy of a deformation: symmetric Dirichlet of every tet against its rest shape
 /// (infinite for an inverted or flat tet, so a descent that lowers it keeps an immersion) and
 /// the misalignment of every labelled boundary triangle, area minus the area it projects onto
 /// the plane normal to its axis (0 when its outward normal is its axis, twice its area when
-/// folded back), and the same weight times the squared distance of every vertex on the wrong
-/// side of a SideCondition's plane; its gradient and a convex model of its Hessian when asked
-/// (unknown 3 v + axis).
+/// folded back), or, with free axes, every boundary triangle's free_misalignment; and the same
+/// weight times the squared distance of every vertex on the wrong side of a SideCondition's
+/// plane; its gradient and a convex model of its Hessian when asked (unknown 3 v + axis).
 struct DeformationEnergy {
   const TetIndices& T;
   const RestTets& rest;
@@ -175,21 +211,22 @@ struct DeformationEnergy {
       const Eigen::Vector3d x0 = X.row(faces.F[f][0]), e1 = X.row(faces.F[f][1]).transpose() - x0,
                             e2 = X.row(faces.F[f][2]).transpose() - x0;
       const Eigen::Vector3d N = 0.5 * e1.cross(e2);
-      const double area = N.norm();
-      E += alignment * (area - N.dot(faces.axis[f]));
-      if (!gradient || !(area > 0)) continue;
-      // dN/dx for the face's vertices 0, 1, 2.
+      Eigen::Vector3d dE_dN;
+      Eigen::Matrix3d H_N;
+      Eigen::Vector3d* want_g = gradient ? &dE_dN : nullptr;
+      Eigen::Matrix3d* want_H = gradient ? &H_N : nullptr;
+      E += alignment * (faces.axis.empty() ? free_misalignment(N, faces.smoothing[f], want_g, want_H)
+                                           : misalignment(N, faces.axis[f], want_g, want_H));
+      if (!gradient) continue;
+      // dN/dx for the face's vertices 0, 1, 2 (Gauss-Newton: N's own second derivative dropped).
       Eigen::Matrix<double, 3, 9> dN;
       dN.block<3, 3>(0, 3) = -0.5 * cross_matrix(e2);
       dN.block<3, 3>(0, 6) = 0.5 * cross_matrix(e1);
       dN.block<3, 3>(0, 0) = -dN.block<3, 3>(0, 3) - dN.block<3, 3>(0, 6);
-      const Eigen::Vector3d n = N / area;
-      const Eigen::Matrix<double, 9, 1> g = dN.transpose() * (alignment * (n - faces.axis[f]));
+      const Eigen::Matrix<double, 9, 1> g = dN.transpose() * (alignment * dE_dN);
       for (int k = 0; k < 3; ++k) gradient->row(faces.F[f][k]) += g.segment<3>(3 * k).transpose();
       if (!hessian) continue;
-      // Gauss-Newton model: the Hessian of |N| in N is (I - n n^T) / |N|.
-      const Eigen::Matrix<double, 9, 9> H =
-          dN.transpose() * (alignment / area * (Eigen::Matrix3d::Identity() - n * n.transpose())) * dN;
+      const Eigen::Matrix<double, 9, 9> H = dN.transpose() * (alignment * H_N) * dN;
       std::copy(H.data(), H.data() + 81, hessian->begin() + 144 * T.rows() + 81 * f);
     }
     for (std::size_t c = 0; c < sides.size(); ++c) {
@@ -278,52 +315,131 @@ double backtrack(const DeformationEnergy& energy, Eigen::MatrixXd& X, const Eige
 
 } // namespace
 
-Deformation polycube_deformation(const Positions& V0, const TetIndices& T, const std::vector<format::FaceLabel>& labels,
-                                 const std::vector<format::EdgeSum>& sums, int iterations) {
-  // Projected Newton steps on the energy; the weight of the misalignment and the side
-  // conditions, relative to volume / boundary area (at 1, the whole boundary folded back costs
-  // twice the volume, about what stretching every tet to twice its length along one axis costs), grows
-  // geometrically from kFirstWeight to kLastWeight over kRounds rounds.
+namespace {
+
+/// Projected Newton steps on `energy` from X, at most `iterations` split over kRounds rounds; the
+/// weight of the alignment terms relative to volume / boundary area (at 1, the whole boundary
+/// folded back costs twice the volume, about what stretching every tet to twice its length along
+/// one axis costs) grows geometrically from kFirstWeight to kLastWeight. `per_round(r)` is
+/// called before round r (the free axes' smoothing). Every accepted step lowers the energy, so
+/// every iterate is an immersion. Returns the steps taken.
+template <class PerRound>
+int descend(DeformationEnergy& energy, Eigen::MatrixXd& X, double volume_over_area, int iterations, PerRound per_round) {
   constexpr double kFirstWeight = 0.1, kLastWeight = 1e3, kRegularization = 1e-8;
   constexpr int kRounds = 5;
   constexpr double kSettled = 1e-4;  // a round ends after a step that lowers E by less than this fraction
-  const int nv = static_cast<int>(V0.rows());
-  const RestTets rest = rest_tets(V0, T);
-  const LabelledFaces faces = labelled_faces(labels);
-  const std::vector<SideCondition> sides = side_conditions(faces, sums);
-  double volume = 0, area = 0;
-  for (double v : rest.volume) volume += v;
-  for (const auto& f : faces.F) area += 0.5 * (V0.row(f[1]) - V0.row(f[0])).cross(V0.row(f[2]) - V0.row(f[0])).norm();
-
-  Deformation result{V0, count_not_positive(V0, T), 0};
-  if (!(area > 0)) return result;
-  Eigen::MatrixXd X = V0;
-  DeformationEnergy energy{T, rest, faces, sides};
+  const int n = static_cast<int>(3 * X.rows());
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> solver;
   solver.cholmod().print = 0;
-  HessianAssembly assembly(energy, 3 * nv);
+  HessianAssembly assembly(energy, n);
   solver.analyzePattern(assembly.A);
-  const int per_round = std::max(1, iterations / kRounds);
+  const int steps_per_round = std::max(1, iterations / kRounds);
   std::vector<double> H;
+  int taken = 0;
   for (int round = 0; round < kRounds; ++round) {
-    energy.alignment = kFirstWeight * std::pow(kLastWeight / kFirstWeight, double(round) / (kRounds - 1)) * volume / area;
-    for (int it = 0; it < per_round; ++it) {
+    per_round(round, kRounds);
+    energy.alignment = kFirstWeight * std::pow(kLastWeight / kFirstWeight, double(round) / (kRounds - 1)) * volume_over_area;
+    for (int it = 0; it < steps_per_round; ++it) {
       Eigen::MatrixXd g;
       const double E = energy.value(X, &g, &H);
       assembly.assemble(H, kRegularization);
       solver.factorize(assembly.A);
       if (solver.info() != Eigen::Success) break;
       const Eigen::MatrixXd gt = g.transpose();
-      const Eigen::VectorXd step = -solver.solve(Eigen::Map<const Eigen::VectorXd>(gt.data(), 3 * nv));
-      const Eigen::MatrixXd d = Eigen::Map<const Eigen::MatrixXd>(step.data(), 3, nv).transpose();
+      const Eigen::VectorXd step = -solver.solve(Eigen::Map<const Eigen::VectorXd>(gt.data(), n));
+      const Eigen::MatrixXd d = Eigen::Map<const Eigen::MatrixXd>(step.data(), 3, X.rows()).transpose();
       const double slope = (d.array() * g.array()).sum();
       if (!(slope < 0) || -slope < 1e-12 * std::abs(E)) break;
       const double E_new = backtrack(energy, X, d, E, slope);
       if (!(E_new < E)) break;
-      ++result.iterations;
+      ++taken;
       if (E - E_new < kSettled * E) break;
     }
   }
+  return taken;
+}
+
+double total_volume(const RestTets& rest) {
+  double volume = 0;
+  for (double v : rest.volume) volume += v;
+  return volume;
+}
+
+double face_area(const Positions& V, const Eigen::Vector3i& f) {
+  return 0.5 * (V.row(f[1]) - V.row(f[0])).cross(V.row(f[2]) - V.row(f[0])).norm();
+}
+
+/// Of label_frames' rotations, the one whose axes the boundary's area vectors lie nearest
+/// (smallest sum of |R^T N|_1): the free axes' deformation starts there.
+Eigen::Matrix3d nearest_frame(const Positions& V, const std::vector<Eigen::Vector3i>& F, const std::vector<Eigen::Matrix3d>& frames) {
+  Eigen::Matrix3d best = Eigen::Matrix3d::Identity();
+  double best_sum = kInfinity;
+  for (const auto& R : frames) {
+    double sum = 0;
+    for (const auto& f : F) sum += (R.transpose() * (V.row(f[1]) - V.row(f[0])).cross(V.row(f[2]) - V.row(f[0])).transpose()).lpNorm<1>();
+    if (sum < best_sum - 1e-12 * std::abs(sum)) best_sum = sum, best = R;
+  }
+  return best;
+}
+
+} // namespace
+
+Deformation polycube_deformation(const Positions& V0, const Positions& start, const TetIndices& T,
+                                 const std::vector<format::FaceLabel>& labels, const std::vector<format::EdgeSum>& sums,
+                                 int iterations) {
+  const RestTets rest = rest_tets(V0, T);
+  const LabelledFaces faces = labelled_faces(labels);
+  const std::vector<SideCondition> sides = side_conditions(faces, sums);
+  double area = 0;
+  for (const auto& f : faces.F) area += face_area(V0, f);
+  Deformation result{start, count_not_positive(start, T), 0};
+  if (!(area > 0) || result.n_inverted > 0) return result;
+  Eigen::MatrixXd X = start;
+  DeformationEnergy energy{T, rest, faces, sides};
+  result.iterations = descend(energy, X, total_volume(rest) / area, iterations, [](int, int) {});
+  result.V = X;
+  result.n_inverted = count_not_positive(result.V, T);
+  return result;
+}
+
+namespace {
+/// The boundary triangles of T without labels (free axes), with their areas in V.
+LabelledFaces free_faces(const Positions& V, const TetIndices& T, std::vector<double>& area) {
+  const TriIndices B = boundary_faces(T);
+  LabelledFaces faces;
+  for (Eigen::Index f = 0; f < B.rows(); ++f) {
+    faces.F.emplace_back(B(f, 0), B(f, 1), B(f, 2));
+    area.push_back(face_area(V, faces.F.back()));
+  }
+  faces.smoothing.assign(faces.F.size(), 0.0);
+  return faces;
+}
+
+void set_smoothing(LabelledFaces& faces, const std::vector<double>& area, double fraction) {
+  for (std::size_t f = 0; f < faces.F.size(); ++f) faces.smoothing[f] = fraction * area[f];
+}
+} // namespace
+
+Deformation free_axis_deformation(const Positions& V0, const TetIndices& T, const std::vector<Eigen::Matrix3d>& frames,
+                                  int iterations) {
+  std::vector<double> rest_area;
+  const Positions V = V0 * nearest_frame(V0, free_faces(V0, T, rest_area).F, frames);  // rows: R^T x
+  rest_area.clear();
+  LabelledFaces faces = free_faces(V, T, rest_area);
+  double area = 0;
+  for (const double a : rest_area) area += a;
+  Deformation result{V, count_not_positive(V, T), 0};
+  if (!(area > 0) || result.n_inverted > 0) return result;
+  const RestTets rest = rest_tets(V, T);
+  const std::vector<SideCondition> no_sides;
+  DeformationEnergy energy{T, rest, faces, no_sides};
+  Eigen::MatrixXd X = V;
+  // The smoothing shrinks from a third of each face's area to a hundredth over the rounds: wide
+  // at first, so that faces far from every axis feel a pull, then sharp enough to flatten patches.
+  const auto per_round = [&](int round, int rounds) {
+    set_smoothing(faces, rest_area, 0.3 * std::pow(0.01 / 0.3, double(round) / (rounds - 1)));
+  };
+  result.iterations = descend(energy, X, total_volume(rest) / area, iterations, per_round);
   result.V = X;
   result.n_inverted = count_not_positive(result.V, T);
   return result;
@@ -336,6 +452,16 @@ double deformation_energy(const Positions& V, const TetIndices& T, const std::ve
   const LabelledFaces faces = labelled_faces(labels);
   const std::vector<SideCondition> sides = side_conditions(faces, sums);
   return DeformationEnergy{T, rest, faces, sides, weight}.value(X, gradient);
+}
+
+double free_axis_energy(const Positions& V, const TetIndices& T, const Eigen::MatrixXd& X, double weight,
+                        double smoothing_fraction, Eigen::MatrixXd* gradient) {
+  std::vector<double> area;
+  LabelledFaces faces = free_faces(V, T, area);
+  set_smoothing(faces, area, smoothing_fraction);
+  const RestTets rest = rest_tets(V, T);
+  const std::vector<SideCondition> no_sides;
+  return DeformationEnergy{T, rest, faces, no_sides, weight}.value(X, gradient);
 }
 
 } // namespace dihedra::apps::detail

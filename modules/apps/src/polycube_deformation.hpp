@@ -25,9 +25,21 @@ struct Deformation {
 /// inverted tet and the line search only accepts decreases); at most `iterations` steps.
 /// `labels`: boundary triangles oriented outward, as prepare_polycube writes them (in the
 /// orientation of boundary_faces).
-[[nodiscard]] Deformation polycube_deformation(const Positions& V, const TetIndices& T,
+/// `start`: the first iterate (V itself, or free_axis_deformation's result); it must be an
+/// immersion, else it is returned unchanged.
+[[nodiscard]] Deformation polycube_deformation(const Positions& V, const Positions& start, const TetIndices& T,
                                                const std::vector<format::FaceLabel>& labels,
                                                const std::vector<format::EdgeSum>& sums, int iterations);
+
+/// A locally injective deformation of (V, T) towards some polycube, without labels: the L1
+/// polycube energy of the boundary (Huang et al. 2014), sum_f |N_f|_1 - |N_f| over its area
+/// vectors, 0 when every boundary triangle faces an axis, against the symmetric Dirichlet
+/// energy, by the same projected Newton steps as polycube_deformation. It starts from V turned
+/// into the frame of `frames` whose axes the boundary faces most nearly (V R, R^T applied to
+/// every vertex): the result lies in that frame. The nearest axes of its boundary normals are a
+/// labelling whose convexity the deformed surface shows (Sec. 5.1 takes labels as given).
+[[nodiscard]] Deformation free_axis_deformation(const Positions& V, const TetIndices& T,
+                                                const std::vector<Eigen::Matrix3d>& frames, int iterations);
 
 /// The energy polycube_deformation lowers, at X: symmetric Dirichlet of every tet of X against
 /// its shape in V, sum vol (|J|^2 + |J^-1|^2 - 6), infinite for an inverted or flat tet, plus
@@ -39,5 +51,12 @@ struct Deformation {
 [[nodiscard]] double deformation_energy(const Positions& V, const TetIndices& T, const std::vector<format::FaceLabel>& labels,
                                         const std::vector<format::EdgeSum>& sums, const Eigen::MatrixXd& X, double weight,
                                         Eigen::MatrixXd* gradient = nullptr);
+
+/// The energy free_axis_deformation lowers, at X: symmetric Dirichlet against V plus `weight`
+/// times sum_f |N_f|_1 - |N_f| over the boundary's area vectors, each |.| smoothed by
+/// `smoothing_fraction` times the face's area in V. With its gradient when asked (the
+/// finite-difference test).
+[[nodiscard]] double free_axis_energy(const Positions& V, const TetIndices& T, const Eigen::MatrixXd& X, double weight,
+                                      double smoothing_fraction, Eigen::MatrixXd* gradient = nullptr);
 
 } // namespace dihedra::apps::detail

@@ -46,6 +46,11 @@ struct PolycubeOptions {
   /// and it costs up to 30 s on 40k tets (bench/polycube --deformation-steps 100). 100 lets its
   /// rounds settle there (they stop after 27-100 steps).
   int deformation_iterations = 0;
+  /// Automatic labels: Newton steps of a deformation towards some polycube, without labels (the
+  /// L1 energy of the boundary normals, Huang et al. 2014), before labelling. The labels are then
+  /// the nearest axes of the deformed normals, the convexity of patch boundaries is read from the
+  /// deformed surface, and VPOS starts from it; 0: labels and convexity from the source.
+  int free_deformation_iterations = 0;
 };
 
 struct PolycubeReport {
@@ -75,6 +80,7 @@ struct PolycubeReport {
   /// The deformation: Newton steps taken (0: VPOS stays the source), its inverted tets (0 by
   /// construction), and the largest extent of a patch along its axis over the bbox diagonal.
   int deformation_iterations = 0, deformation_inverted = 0;
+  int free_deformation_iterations = 0;  ///< steps of the free-axis deformation (0: labels from the source)
   double deformation_gap = 0;
 };
 
