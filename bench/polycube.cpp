@@ -96,8 +96,8 @@ Row run(const std::string& path, long target_tets, double budget) {
   r.invalid_patches = prep.n_invalid_patches + prep.n_height_conflicts;  // "(bad)": turning number or heights
   r.tets = static_cast<int>(field.tets.rows());
   if (g_verbose)
-    fmt::print(stderr, "  labels: {} tries, {} relabelled; deformation: {} free-axis and {} labelled Newton steps, {} inverted, plane gap {:.2e} of the diagonal\n",
-               prep.n_label_tries, prep.n_relabelled, prep.free_deformation_iterations, prep.deformation_iterations, prep.deformation_inverted, prep.deformation_gap);
+    fmt::print(stderr, "  labels: {} tries, {} relabelled, {} edges turning against their convexity; deformation: {} free-axis and {} labelled Newton steps, {} inverted, plane gap {:.2e} of the diagonal\n",
+               prep.n_label_tries, prep.n_relabelled, prep.n_turn_conflicts, prep.free_deformation_iterations, prep.deformation_iterations, prep.deformation_inverted, prep.deformation_gap);
   if (g_edit_only) {
     std::snprintf(r.error, sizeof r.error, "edit only: %d unresolved, %d relabelled, %d vertices added", prep.n_unresolved,
                   prep.n_relabelled, prep.n_vertices_added);

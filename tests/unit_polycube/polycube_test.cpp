@@ -311,6 +311,20 @@ TEST_CASE("polycube deformation: a ball turns its boundary normals towards their
   CHECK((angles::dihedral_angles(*prepared.positions, prepared.tets) - prepared.angles).cwiseAbs().maxCoeff() > 0.1);
 }
 
+TEST_CASE("polycube: turn conflicts count the patch-boundary edges that the start turns against their prescription") {
+  format::AngleField field = angles::angle_field_of(apps::box_mesh(3, 2, 2, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2, 1, 1)));
+  const apps::PolycubeReport r = apps::prepare_polycube(field);
+  REQUIRE(r.n_convex_edges > 0);
+  CHECK(r.n_concave_edges == 0);
+  CHECK(r.n_turn_conflicts == 0);  // a box turns convex at every patch boundary, as prescribed
+  CHECK(apps::detail::turn_conflicts(*field.positions, field.tets, field.edge_sums) == 0);
+  // Prescribed concave instead, every one of them turns the other way; flat and interior edges never count.
+  std::vector<format::EdgeSum> concave = field.edge_sums;
+  for (auto& e : concave)
+    if (std::abs(e.value - kPi / 2) < 1e-12) e.value = 3 * kPi / 2;
+  CHECK(apps::detail::turn_conflicts(*field.positions, field.tets, concave) == r.n_convex_edges);
+}
+
 TEST_CASE("free-axis deformation: the L1 energy's gradient matches central differences, and it vanishes on an axis-aligned box") {
   const TetMesh ball = apps::ball_mesh(3);
   const Positions& V = ball.V;

@@ -88,6 +88,9 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   if (r.n_height_conflicts)
     cli::warn("polycube: {} patches have plane heights that no polycube orders (their sides order the heights in a cycle): flattening will not meet every constraint",
               r.n_height_conflicts);
+  if (r.n_turn_conflicts)
+    cli::warn("polycube: {} patch-boundary edges turn against their prescribed convexity in VPOS, the start of flattening: "
+              "flattening has to fold them over and may not converge (edit the labels near them)", r.n_turn_conflicts);
   if (r.n_unresolved) cli::warn("polycube: {} tets or faces are forced to degenerate and no split fixes them (edit the labels)", r.n_unresolved);
   const std::string injectivity = r.injectivity_guaranteed ? "guaranteed when flattening converges"
       : fmt::format("not guaranteed (genus {} boundary: reconstruction absorbs the errors, Sec. 6)", r.genus);
@@ -118,6 +121,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("edges.flat", r.n_flat_edges);
   st.set("edges.convex", r.n_convex_edges);
   st.set("edges.concave", r.n_concave_edges);
+  st.set("edges.turn_conflicts", r.n_turn_conflicts);
   st.set("theta_b", V{r.theta_bound});
   st.set("deformation.free_steps", r.free_deformation_iterations);
   st.set("deformation.steps", r.deformation_iterations);

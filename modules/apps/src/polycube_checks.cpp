@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "polycube_checks.hpp"
 
+#include <dihedra/angles/dihedral.hpp>
+#include <dihedra/angles/topology.hpp>
 #include <dihedra/format/polycube_labels.hpp>
 
 #include <Eigen/Geometry>
 
+#include <numbers>
 #include <utility>
 
 namespace dihedra::apps::detail {
@@ -76,6 +79,21 @@ int height_conflicts(const std::vector<int>& label, const std::vector<PatchBound
   }
   int conflicts = 0;
   for (int p = 0; p < n; ++p) conflicts += !freed[p] || self[p];
+  return conflicts;
+}
+
+int turn_conflicts(const Positions& V, const TetIndices& T, const std::vector<format::EdgeSum>& sums) {
+  constexpr double kPi = std::numbers::pi, kMargin = 0.25;
+  const DihedralAngles A = angles::dihedral_angles(V, T);
+  const angles::Topology topo = angles::build_topology(T, static_cast<int>(V.rows()));
+  int conflicts = 0;
+  for (const auto& e : sums) {
+    const int id = topo.find_edge(e.a, e.b);
+    if (id < 0 || !topo.edge_on_boundary[id] || std::abs(e.value - kPi) < 1e-9) continue;
+    double sum = 0;
+    for (int w = topo.wheel_offsets[id]; w < topo.wheel_offsets[id + 1]; ++w) sum += A(topo.wheel[w].tet, topo.wheel[w].column);
+    conflicts += e.value < kPi ? sum > kPi + kMargin : sum < kPi - kMargin;
+  }
   return conflicts;
 }
 

@@ -3,6 +3,9 @@
 // takes labels as given; a labelling that fails these has no polycube, so flattening cannot
 // meet its constraints). Private to dihedra::apps; tested in tests/unit_polycube.
 #pragma once
+#include <dihedra/core/tet_mesh.hpp>
+#include <dihedra/format/angle_field.hpp>  // EdgeSum
+
 #include <Eigen/Core>
 
 #include <vector>
@@ -32,5 +35,10 @@ std::vector<char> bad_turning(const std::vector<int>& label, const std::vector<P
 
 /// The patches whose plane heights no order admits (see polycube_checks.cpp).
 int height_conflicts(const std::vector<int>& label, const std::vector<PatchBoundary>& boundaries);
+
+/// The boundary edges of `sums` prescribed convex (pi/2) that (V, T) turns concave (angle sum
+/// above pi + 0.25), or prescribed concave (3 pi/2) that it turns convex (below pi - 0.25):
+/// PolycubeReport::n_turn_conflicts. Interior edges and flat (pi) ones are not counted.
+int turn_conflicts(const Positions& V, const TetIndices& T, const std::vector<format::EdgeSum>& sums);
 
 } // namespace dihedra::apps::detail

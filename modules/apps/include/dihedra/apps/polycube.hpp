@@ -65,6 +65,12 @@ struct PolycubeReport {
   /// Flattening cannot meet their constraints either. 0 for a realizable labelling.
   int n_height_conflicts = 0;
   int n_flat_edges = 0, n_convex_edges = 0, n_concave_edges = 0;
+  /// Patch-boundary edges that VPOS (the start of flattening) turns the other way: prescribed
+  /// convex (pi/2) with their angle sum above pi + 0.25, or concave (3 pi/2) below pi - 0.25.
+  /// Convexity is decided per pair of patches, so a run of a pair's boundary that turns against
+  /// the rest is one (horse_libigl_quad); flattening has to fold such an edge over, and on the
+  /// organic surfaces it did not converge where there were any.
+  int n_turn_conflicts = 0;
   /// Combinatorial corrections (Sec. 5.1): edges split because a tet had all four vertices on
   /// one patch (e.g. two boundary faces in one patch), because a triangle had its three vertices
   /// on one patch-boundary line (e.g. an interior face touching two singular edges), because an
