@@ -896,7 +896,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
     }
   }
   field.positions = std::move(start);
-  report.n_turn_conflicts = detail::turn_conflicts(*field.positions, field.tets, field.edge_sums);
+  report.n_turn_conflicts = detail::turn_conflicts(*field.positions, field.tets, topo, field.edge_sums);
   return report;
 }
 

@@ -2,7 +2,6 @@
 #include "polycube_checks.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
-#include <dihedra/angles/topology.hpp>
 #include <dihedra/format/polycube_labels.hpp>
 
 #include <Eigen/Geometry>
@@ -82,10 +81,9 @@ int height_conflicts(const std::vector<int>& label, const std::vector<PatchBound
   return conflicts;
 }
 
-int turn_conflicts(const Positions& V, const TetIndices& T, const std::vector<format::EdgeSum>& sums) {
+int turn_conflicts(const Positions& V, const TetIndices& T, const angles::Topology& topo, const std::vector<format::EdgeSum>& sums) {
   constexpr double kPi = std::numbers::pi, kMargin = 0.25;
   const DihedralAngles A = angles::dihedral_angles(V, T);
-  const angles::Topology topo = angles::build_topology(T, static_cast<int>(V.rows()));
   int conflicts = 0;
   for (const auto& e : sums) {
     const int id = topo.find_edge(e.a, e.b);

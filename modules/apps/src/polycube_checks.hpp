@@ -3,6 +3,7 @@
 // takes labels as given; a labelling that fails these has no polycube, so flattening cannot
 // meet its constraints). Private to dihedra::apps; tested in tests/unit_polycube.
 #pragma once
+#include <dihedra/angles/topology.hpp>
 #include <dihedra/core/tet_mesh.hpp>
 #include <dihedra/format/angle_field.hpp>  // EdgeSum
 
@@ -39,6 +40,7 @@ int height_conflicts(const std::vector<int>& label, const std::vector<PatchBound
 /// The boundary edges of `sums` prescribed convex (pi/2) that (V, T) turns concave (angle sum
 /// above pi + 0.25), or prescribed concave (3 pi/2) that it turns convex (below pi - 0.25):
 /// PolycubeReport::n_turn_conflicts. Interior edges and flat (pi) ones are not counted.
-int turn_conflicts(const Positions& V, const TetIndices& T, const std::vector<format::EdgeSum>& sums);
+/// `topo`: the topology of T.
+int turn_conflicts(const Positions& V, const TetIndices& T, const angles::Topology& topo, const std::vector<format::EdgeSum>& sums);
 
 } // namespace dihedra::apps::detail

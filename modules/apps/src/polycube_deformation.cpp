@@ -422,10 +422,9 @@ void set_smoothing(LabelledFaces& faces, const std::vector<double>& area, double
 
 Deformation free_axis_deformation(const Positions& V0, const TetIndices& T, const std::vector<Eigen::Matrix3d>& frames,
                                   int iterations) {
-  std::vector<double> rest_area;
-  const Positions V = V0 * nearest_frame(V0, free_faces(V0, T, rest_area).F, frames);  // rows: R^T x
-  rest_area.clear();
-  LabelledFaces faces = free_faces(V, T, rest_area);
+  std::vector<double> rest_area;  // the same in V0 and in V: the frame is a rotation
+  LabelledFaces faces = free_faces(V0, T, rest_area);
+  const Positions V = V0 * nearest_frame(V0, faces.F, frames);  // rows: R^T x
   double area = 0;
   for (const double a : rest_area) area += a;
   Deformation result{V, count_not_positive(V, T), 0};
