@@ -19,7 +19,8 @@
 //   omit / omit-range (closing angles left out); X-shape: coding X with noise shaping (lambda
 //   from $SHAPING_LAMBDA, default 10); X-rdo: coding X range coded with rate-distortion
 //   optimized indices (rate weight from $RATE_WEIGHT, default 0.3); place: placement coding
-//   (.dafq 2.0, three angles per added vertex, the others from the constraints).
+//   (.dafq 2.0/3.0, three angles per added vertex, the others from the constraints; escapes and
+//   repair moves as compact offsets); place-raw: the same with raw coordinates (.dafq 2.2).
 //   Default: paper range-none range range-shape range-rdo bnd bnd-rdo bnd+ place.
 //   --write-cube N FILE: write cube_mesh(N, 0.2) to FILE (any mesh format) and stop
 //   --rates-only: print the geometry bits per vertex of each coding, without decoding
@@ -124,8 +125,9 @@ Coding coding_of(const std::string& name, int bits) {
   Coding c{name, {}};
   c.options.bits = bits;
   if (name == "paper") return c;
-  if (name == "place") {  // placement coding (.dafq 2.0): 3 angles per added vertex
+  if (name == "place" || name == "place-raw") {  // placement coding: 3 angles per added vertex
     c.options.placement = true;
+    c.options.raw_coordinates = name == "place-raw";  // escapes and moves as raw f64 (2.2), not offsets (3.0)
     return c;
   }
   if (name == "range" || name == "omit-range") c.options.entropy = true;
@@ -240,12 +242,12 @@ void run_mesh(const std::string& name, const TetMesh& mesh, const std::vector<in
   std::map<int, bool> baselines_done;
   // Codings that differ only in how the same indices are stored (packed or range coded, any
   // context, any tet order) decode to the same angles: decode and flatten once per key.
-  std::map<std::tuple<int, int, bool, bool, double, bool>, Row> decoded;
+  std::map<std::tuple<int, int, bool, bool, double, bool, bool>, Row> decoded;
   for (const int bits : bit_list)
     for (const std::string& c : codings) {
       const Coding coding = coding_of(c, bits);
       const auto& o = coding.options;
-      const auto key = std::make_tuple(o.bits, o.boundary_bits, o.omit_closing, o.noise_shaping, o.rate_weight, o.placement);
+      const auto key = std::make_tuple(o.bits, o.boundary_bits, o.omit_closing, o.noise_shaping, o.rate_weight, o.placement, o.raw_coordinates);
       try {
         Row r;
         if (const auto it = decoded.find(key); it != decoded.end()) {
@@ -278,6 +280,8 @@ void rates(const std::string& name, const TetMesh& mesh, const std::vector<int>&
     for (const std::string& c : codings) {
       const apps::Quantized q = apps::quantize(field, coding_of(c, bits).options);
       line += fmt::format("  {} {:.2f}", c, q.report.geometry_bpv);
+      if (q.report.placement)  // the decoder's positions are the encoder's (bit for bit)
+        line += fmt::format(" (raw {}, moved {}, inverted {})", q.report.n_raw_vertices, q.report.n_moved_vertices, q.report.n_inverted_decoded);
     }
     fmt::print("{}  (connectivity {:.2f})\n", line, apps::quantize(field, coding_of("paper", bits).options).report.connectivity_bpv);
     std::fflush(stdout);

@@ -54,13 +54,17 @@ QKind qkind_of(std::string_view tag) {
   return QKind::unknown;
 }
 
+bool has_coding(const CompressedField& f, IndexCoding coding) {
+  return std::any_of(f.groups.begin(), f.groups.end(), [coding](const QuantizedAngles& g) { return g.coding == coding; });
+}
+
 std::uint64_t packed_size(std::uint64_t n, int bits) { return (n * static_cast<std::uint64_t>(bits) + 7) / 8; }
 
 /// Codebook samples a group stores: placement coding implies its codebook.
-std::uint64_t stored_samples(const QuantizedAngles& g) { return g.coding == IndexCoding::placement ? 0 : g.codebook.size(); }
+std::uint64_t stored_samples(const QuantizedAngles& g) { return is_placement(g.coding) ? 0 : g.codebook.size(); }
 
 std::optional<GroupProblem> codebook_problem(const QuantizedAngles& g) {
-  if (g.coding == IndexCoding::placement && g.codebook != placement_codebook(g.bits))
+  if (is_placement(g.coding) && g.codebook != placement_codebook(g.bits))
     return GroupProblem{kGroupHeader, "a placement group's codebook must be the implied one (i + 1/2) pi / 2^bits"};
   if (g.codebook.size() != (std::size_t{1} << g.bits))
     return GroupProblem{kGroupHeader, fmt::format("codebook has {} samples, not 2^bits = {}", g.codebook.size(), std::size_t{1} << g.bits)};
@@ -74,9 +78,9 @@ std::optional<GroupProblem> codebook_problem(const QuantizedAngles& g) {
   return std::nullopt;
 }
 
-/// The field rules of a placement group (coding 2, DAFQ.md 6.2 and 7.5).
+/// The field rules of a placement group (codings 2 and 3, DAFQ.md 6.2 and 7.5).
 std::optional<GroupProblem> placement_problem(const QuantizedAngles& g, std::uint64_t n_tets) {
-  if (g.selection != AngleSelection::all) return GroupProblem{0, "a placement group (coding 2) must select every angle (selection 0)"};
+  if (g.selection != AngleSelection::all) return GroupProblem{0, "a placement group (coding 2 or 3) must select every angle (selection 0)"};
   if (g.bits == 0) return GroupProblem{1, "a placement group needs bits >= 1"};
   if (g.context != 0) return GroupProblem{3, fmt::format("context {} must be 0 for placement coding", g.context)};
   if (g.omit_closing) return GroupProblem{4, "omit_closing must be 0 for placement coding"};
@@ -93,8 +97,8 @@ std::optional<GroupProblem> group_problem(const QuantizedAngles& g, std::uint64_
   if (sel > 2) return GroupProblem{0, fmt::format("selection {} is not 0 (all), 1 (interior edges) or 2 (boundary edges)", sel)};
   if (g.bits > kMaxIndexBits) return GroupProblem{1, fmt::format("bits {} exceeds {}", g.bits, kMaxIndexBits)};
   const auto coding = static_cast<unsigned>(g.coding);
-  if (coding > 2) return GroupProblem{2, fmt::format("coding {} is not 0 (packed), 1 (range) or 2 (placement)", coding)};
-  if (g.coding == IndexCoding::placement) return placement_problem(g, n_tets);
+  if (coding > 3) return GroupProblem{2, fmt::format("coding {} is not 0 (packed), 1 (range), 2 or 3 (placement)", coding)};
+  if (is_placement(g.coding)) return placement_problem(g, n_tets);
   if (g.coding == IndexCoding::packed && g.context != 0)
     return GroupProblem{3, fmt::format("context {} must be 0 for packed indices", g.context)};
   if (g.bits == 0 && g.coding != IndexCoding::packed) return GroupProblem{2, "a 0-bit group must be packed (it has no indices to code)"};
@@ -218,7 +222,8 @@ void validate(const CompressedField& f, const std::string& name) {
   if (f.theta_bound)
     if (auto p = check_theta_bound(*f.theta_bound)) bad("bnds: " + p->text);
   if (!f.vertex_moves.empty()) {
-    if (required_major(f) < 2) bad("pmov: vertex moves need a placement group (coding 2)");
+    if (!has_coding(f, IndexCoding::placement))
+      bad("pmov: vertex moves need a placement group with coding 2 (coding 3 codes its moves in its stream)");
     if (auto p = moves_problem(f.vertex_moves, f.n_vertices)) bad("pmov: " + p->text);
   }
   for (const auto& line : f.provenance)
@@ -356,6 +361,8 @@ public:
           if (!seen_conn) fail(start, "missing required chunk CONN");
           if (auto p = groups_problem(f.groups)) fail(start, *p);
           if (!f.vertex_moves.empty() && major_ < 2) fail(start, "chunk pmov: vertex moves need format version 2.x (placement coding); this file says 1.x");
+          if (!f.vertex_moves.empty() && !has_coding(f, IndexCoding::placement))
+            fail(start, "chunk pmov: vertex moves need a group with coding 2 (coding 3 codes its moves in its stream)");
           return f;
       }
       ++n_chunks;
@@ -483,18 +490,20 @@ private:
     if (g.bits > kMaxIndexBits) fail(at + 1, fmt::format("chunk {}: bits {} exceeds {}", tag, g.bits, kMaxIndexBits));
     g.n_indices = get_u64(b.data() + 8);
     const std::uint64_t stream_size = get_u64(b.data() + 16);
-    const std::uint64_t n_samples = g.coding == IndexCoding::placement ? 0 : std::uint64_t{1} << g.bits;
+    const std::uint64_t n_samples = is_placement(g.coding) ? 0 : std::uint64_t{1} << g.bits;
     const std::uint64_t want = kGroupHeader + 8 * n_samples + stream_size;
     if (stream_size > kMaxStream || want != b.size())
       fail(at + 16, fmt::format("chunk {}: payload_size {} is not 24 + 8 x 2^bits ({}) + stream_size ({}) = {}", tag, b.size(),
                                 n_samples, stream_size, want));
     g.codebook.resize(n_samples);
     get_f64_array(b.data() + kGroupHeader, n_samples, g.codebook.data());
-    if (g.coding == IndexCoding::placement) g.codebook = placement_codebook(g.bits);
+    if (is_placement(g.coding)) g.codebook = placement_codebook(g.bits);
     g.stream.assign(b.begin() + static_cast<std::ptrdiff_t>(kGroupHeader + 8 * n_samples), b.end());
     if (auto p = group_problem(g, n_tets)) fail(at + p->byte, fmt::format("chunk {}: {}", tag, p->text));
-    if (g.coding == IndexCoding::placement && major_ < 2)
-      fail(at + 2, fmt::format("chunk {}: coding 2 (placement) needs format version 2.0; this file says 1.x", tag));
+    if (is_placement(g.coding) && major_ < 2)
+      fail(at + 2, fmt::format("chunk {}: coding {} (placement) needs format version 2.x; this file says 1.x", tag, b[2]));
+    if (g.coding == IndexCoding::placement_compact && major_ < 3)
+      fail(at + 2, fmt::format("chunk {}: coding 3 (compact placement) needs format version 3.0; this file says {}.x", tag, major_));
     return g;
   }
 
@@ -536,11 +545,13 @@ std::vector<double> placement_codebook(int bits) {
 }
 
 std::uint16_t required_major(const CompressedField& f) {
-  const bool placement = std::any_of(f.groups.begin(), f.groups.end(), [](const QuantizedAngles& g) { return g.coding == IndexCoding::placement; });
-  return placement ? 2 : 1;
+  return has_coding(f, IndexCoding::placement_compact) ? 3 : has_coding(f, IndexCoding::placement) ? 2 : 1;
 }
 
-std::uint16_t required_minor(const CompressedField& f) { return !f.vertex_moves.empty() ? 2 : f.theta_bound ? 1 : 0; }
+std::uint16_t required_minor(const CompressedField& f) {
+  if (required_major(f) == 3) return 0;  // bnds and pmov predate 3.0
+  return !f.vertex_moves.empty() ? 2 : f.theta_bound ? 1 : 0;
+}
 
 CompressedField read_compressed_field(std::istream& in, const std::string& name) { return CompressedReader(in, name).read(); }
 

@@ -41,8 +41,20 @@ format::CompressedField sample_placed() {
   apps::QuantizeOptions o;
   o.bits = 4;
   o.placement = true;
+  o.raw_coordinates = true;
   auto q = apps::quantize(angles::angle_field_of(test::cube_mesh(2, 0.2, 1)), o);
   q.file.vertex_moves = {{1, {0.25, 0.5, 0.75}}, {4, {1.0, -0.5, 0.125}}};
+  return q.file;
+}
+
+/// A field with coding 3 (3.0): placement at 2 bits of a strongly jittered cube, whose escapes
+/// and repair moves are coded as offsets in the stream.
+format::CompressedField sample_compact() {
+  apps::QuantizeOptions o;
+  o.bits = 2;
+  o.placement = true;
+  auto q = apps::quantize(angles::angle_field_of(test::cube_mesh(5, 0.35, 1)), o);
+  REQUIRE(q.file.groups[0].coding == format::IndexCoding::placement_compact);
   return q.file;
 }
 
@@ -100,8 +112,8 @@ void require_equal(const format::CompressedField& a, const format::CompressedFie
 } // namespace
 
 TEST_CASE("dafq: write then read gives the same field and the same bytes") {
-  for (const int kind : {0, 1, 2}) {
-    const format::CompressedField f = kind == 2 ? sample_placed() : sample(kind == 1);
+  for (const int kind : {0, 1, 2, 3}) {
+    const format::CompressedField f = kind == 3 ? sample_compact() : kind == 2 ? sample_placed() : sample(kind == 1);
     const Bytes bytes = to_bytes(f);
     const format::CompressedField back = from_bytes(bytes);
     require_equal(f, back);
@@ -143,7 +155,7 @@ TEST_CASE("dafq: header and chunks follow the byte tables of the spec") {
 }
 
 TEST_CASE("dafq: truncation at every byte is rejected") {
-  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed())})
+  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed()), to_bytes(sample_compact())})
     for (std::size_t n = 0; n < good.size(); ++n) {
       const std::string m = error_of(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
       CHECK_MESSAGE(m.find(n == 0 ? "empty input" : "truncated") != std::string::npos, "cut at " << n << ": " << m);
@@ -152,7 +164,7 @@ TEST_CASE("dafq: truncation at every byte is rejected") {
 
 TEST_CASE("dafq: every single byte flip is rejected") {
   int flips = 0;
-  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed())})
+  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed()), to_bytes(sample_compact())})
   for (std::size_t i = 0; i < good.size(); ++i)
     for (const std::uint8_t mask : {0x01, 0x80, 0xFF}) {
       Bytes bad = good;
@@ -203,6 +215,32 @@ TEST_CASE("dafq: vertex moves (chunk pmov) follow their rules and reach the deco
   CHECK(error_of(bad).find("chunk pmov: count 3 does not match") != std::string::npos);
 }
 
+TEST_CASE("dafq: coding 3 (compact placement) is version 3.0 and carries its moves in its stream") {
+  const format::CompressedField f = sample_compact();
+  CHECK(f.vertex_moves.empty());
+  Bytes b = to_bytes(f);
+  CHECK(b[8] == 3);
+  CHECK(b[10] == 0);
+  // The same bytes saying 2.2 (END's header CRC mended): coding 3 is refused, naming the version.
+  b[8] = 2;
+  b[10] = 2;
+  std::size_t at = 32;
+  while (std::string(b.begin() + static_cast<std::ptrdiff_t>(at), b.begin() + static_cast<std::ptrdiff_t>(at + 4)) != "END ")
+    at += 16 + u64_at(b, at + 8) + (8 - u64_at(b, at + 8) % 8) % 8;
+  const auto put_u32 = [&b](std::size_t p, uLong v) {
+    for (int i = 0; i < 4; ++i) b[p + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
+  };
+  put_u32(at + 16, crc32(0, b.data(), 32));
+  put_u32(at + 4, crc32(crc32(crc32(0, b.data() + at, 4), b.data() + at + 8, 8), b.data() + at + 16, 8));
+  CHECK(error_of(b).find("coding 3 (compact placement) needs format version 3.0; this file says 2.x") != std::string::npos);
+  format::CompressedField back = from_bytes(to_bytes(f));
+  // validate(): moves in chunk pmov belong to coding 2 only.
+  back.vertex_moves = {{1, {0.25, 0.5, 0.75}}};
+  CHECK_THROWS_WITH_AS(format::validate(back, "mem"), doctest::Contains("coding 2"), InvalidInput);
+  // The writer keeps 2.x for a field that needs nothing of 3.0.
+  CHECK(format::required_major(sample_placed()) == 2);
+}
+
 TEST_CASE("dafq: damaged streams behind valid CRCs are rejected") {
   const format::CompressedField good = sample(false);
   // A byte of each stream changed, the file rewritten (so every CRC is right again): the
@@ -231,8 +269,8 @@ TEST_CASE("dafq: wrong inputs are named") {
   lf.erase(lf.begin() + 4);  // CR LF -> LF
   CHECK(error_of(lf).find("bad magic") != std::string::npos);
   Bytes future = good;
-  future[8] = 3;
-  CHECK(error_of(future).find("format version 3.0 is newer") != std::string::npos);
+  future[8] = 4;
+  CHECK(error_of(future).find("format version 4.0 is newer") != std::string::npos);
   Bytes flags = good;
   flags[12] = 1;
   CHECK(error_of(flags).find("reserved flags") != std::string::npos);

@@ -95,7 +95,9 @@ TEST_CASE("placement: the decoded field is consistent, positive and within a ste
     const apps::Quantized q = apps::quantize(field, placement(bits));
     CHECK(q.report.placement);
     const std::vector<std::uint8_t> bytes = bytes_of(q.file);
-    CHECK(bytes[8] == 2);  // major 2: placement is a 2.0 feature
+    // Major 2 (placement, 2.0) unless vertices beyond the first tet needed coordinates (coding 3, 3.0).
+    const bool coordinates = q.report.n_raw_vertices > 4 || q.report.n_moved_vertices > 0;
+    CHECK(bytes[8] == (coordinates ? 3 : 2));
     format::AngleField decoded = decoded_from_bytes(q.file);
     REQUIRE(decoded.tets.rows() == mesh.T.rows());
     // The decoded angles are those of decoded positions: flattening finds nothing to correct.
@@ -204,25 +206,61 @@ TEST_CASE("placement repair: inverted tets are mended by moving few vertices, ev
                        doctest::Contains("vertex"), FormatError);
 }
 
-TEST_CASE("placement repair: coarse placement of a jittered cube decodes without inverted tets, through pmov") {
+TEST_CASE("placement repair: coarse placement of a jittered cube decodes without inverted tets, in both forms") {
   // At 2 and 3 bits some vertices of a strongly jittered cube have no position that keeps their
-  // tets positive; the repair mends them, and the file carries the moves (version 2.2).
+  // tets positive; the repair mends them. Raw coordinates carry the moves in chunk pmov (2.2);
+  // compact coordinates (the default, coding 3, 3.0) as offsets at the end of the stream, which
+  // costs fewer bits and decodes as positive.
   int repaired = 0;
   for (const unsigned seed : {1u, 2u, 3u})
     for (const int bits : {2, 3}) {
-      const TetMesh mesh = test::cube_mesh(5, 0.35, seed);
-      const apps::Quantized q = apps::quantize(angles::angle_field_of(mesh), placement(bits));
-      CHECK(q.report.n_inverted_decoded == 0);
-      CHECK_FALSE(q.report.repair_fell_back);
-      const format::AngleField decoded = decoded_from_bytes(q.file);
-      REQUIRE(decoded.positions.has_value());
-      CHECK(angles::tet_quality(*decoded.positions, decoded.tets).n_inverted == 0);
-      CHECK(wound_once(decoded.tets, *decoded.positions));
-      if (q.report.n_moved_vertices == 0) continue;
+      const format::AngleField field = angles::angle_field_of(test::cube_mesh(5, 0.35, seed));
+      apps::QuantizeOptions raw = placement(bits);
+      raw.raw_coordinates = true;
+      const apps::Quantized qr = apps::quantize(field, raw);
+      const apps::Quantized qc = apps::quantize(field, placement(bits));
+      for (const apps::Quantized* q : {&qr, &qc}) {
+        CHECK(q->report.n_inverted_decoded == 0);
+        CHECK_FALSE(q->report.repair_fell_back);
+        const format::AngleField decoded = decoded_from_bytes(q->file);
+        REQUIRE(decoded.positions.has_value());
+        CHECK(angles::tet_quality(*decoded.positions, decoded.tets).n_inverted == 0);
+        CHECK(wound_once(decoded.tets, *decoded.positions));
+      }
+      const bool coordinates = qr.report.n_raw_vertices > 4 || qr.report.n_moved_vertices > 0;
+      CHECK(qc.file.vertex_moves.empty());
+      CHECK(bytes_of(qc.file)[8] == (coordinates ? 3 : 2));
+      if (coordinates) CHECK(qc.report.geometry_bpv < qr.report.geometry_bpv);
+      MESSAGE("seed " << seed << ", " << bits << " bits: " << qr.report.n_raw_vertices << " raw, " << qr.report.n_moved_vertices
+                      << " moved; geometry " << qr.report.geometry_bpv << " bits/vertex raw, " << qc.report.geometry_bpv << " compact");
+      if (qr.report.n_moved_vertices == 0) continue;
       ++repaired;
-      CHECK(q.file.vertex_moves.size() == q.report.n_moved_vertices);
-      CHECK(bytes_of(q.file)[10] == 2);  // minor 2: the chunk pmov
+      CHECK(qr.file.vertex_moves.size() == qr.report.n_moved_vertices);
+      CHECK(bytes_of(qr.file)[10] == 2);  // minor 2: the chunk pmov
     }
   MESSAGE(repaired << " of 6 encodings needed the repair");
   CHECK(repaired > 0);
+}
+
+TEST_CASE("placement compact coordinates: the decoder gets the encoder's positions bit for bit") {
+  // The encoder runs the decoder's arithmetic, escapes and moves included: what it reports as
+  // decoded is what decode_placement computes from the stream alone.
+  int compact = 0;
+  for (const unsigned seed : {1u, 2u, 3u})
+    for (const int bits : {2, 3, 5}) {
+      const TetMesh mesh = test::cube_mesh(5, 0.35, seed);
+      const angles::Topology topo = angles::build_topology(mesh.T, static_cast<int>(mesh.V.rows()));
+      apps::detail::PlacementStats stats;
+      const apps::detail::PlacementCode code = apps::detail::encode_placement(mesh.T, topo, mesh.V, bits, true, &stats);
+      CHECK(code.moves.empty());
+      const Positions P = apps::detail::decode_placement(code.group, mesh.T, topo, "mem");
+      CHECK(P == stats.decoded);
+      CHECK(angles::tet_quality(P, mesh.T).n_inverted == 0);
+      if (code.group.coding != format::IndexCoding::placement_compact) continue;
+      ++compact;
+      // Each coordinate is within its level's step of what the raw form sends: the vertex error
+      // stays within a quantization step of the source, as with raw coordinates.
+      CHECK(vertex_error(P, mesh.V) < std::numbers::pi / (1 << bits) / 5);
+    }
+  CHECK(compact > 0);
 }

@@ -20,11 +20,13 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   cli::note("{} tets, {} vertices: geometry {:.2f} bits/vertex (codebooks {:.2f}), connectivity {:.2f}, file {:.2f}",
             r.n_tets, r.n_vertices, r.geometry_bpv, r.codebook_bits / std::max<double>(1, r.n_vertices), r.connectivity_bpv, r.total_bpv);
   if (r.reordered) cli::note("tets coded in traversal order: the decoded field lists the same tets in another order");
-  if (r.placement) cli::note("placement coding: {} of {} vertices sent raw (first tets of components, and vertices no candidate kept positive)",
-                             r.n_raw_vertices, r.n_vertices);
+  if (r.placement)
+    cli::note("placement coding: {} of {} vertices sent as coordinates (first tets of components raw, and vertices no candidate kept "
+              "positive {})", r.n_raw_vertices, r.n_vertices, o.raw_coordinates ? "raw" : "as offsets from a predicted apex");
   if (r.n_moved_vertices > 0)
-    cli::note("placement coding: {} vertices moved after decoding (chunk pmov, 256 bits each) so that no decoded tet is inverted{}",
-              r.n_moved_vertices, r.repair_fell_back ? " - the repair fell back to the source positions of every vertex: use more bits" : "");
+    cli::note("placement coding: {} vertices moved after decoding ({}) so that no decoded tet is inverted{}", r.n_moved_vertices,
+              o.raw_coordinates ? "chunk pmov, 256 bits each" : "offsets from their decoded positions, at the end of the stream",
+              r.repair_fell_back ? " - the repair fell back to the source positions of every vertex: use more bits" : "");
   if (r.n_inverted_decoded > 0)
     cli::warn("placement coding leaves {} decoded tets inverted, as the source positions (vpos) have them", r.n_inverted_decoded);
   if (r.theta_bound)
@@ -46,6 +48,7 @@ void report(const apps::QuantizeReport& r, const apps::QuantizeOptions& o, const
   s.set("reordered", V{r.reordered});
   s.set("shaped", V{r.shaped});
   s.set("placement", V{r.placement});
+  s.set("options.raw_coordinates", V{o.raw_coordinates});
   s.set("raw_vertices", V{static_cast<long long>(r.n_raw_vertices)});
   s.set("moved_vertices", V{static_cast<long long>(r.n_moved_vertices)});
   s.set("repair_fell_back", V{r.repair_fell_back});
@@ -106,6 +109,9 @@ int main(int argc, char** argv) {
   app.add_flag("--placement", opt.placement,
                "placement coding (.dafq 2.0, needs vpos): per added vertex only the 3 angles on the face it is glued by, "
                "range coded; the other angles follow from the constraints. --bits sets the codebook (2^bits samples over (0, pi))");
+  app.add_flag("--raw-coordinates", opt.raw_coordinates,
+               "with --placement: send escaped vertices and the repair's moves as raw f64 (coding 2 and chunk pmov, .dafq 2.2) "
+               "instead of quantized offsets from predicted positions (coding 3, .dafq 2.3)");
   app.add_option("--stats", stats_path, "write a JSON summary (bits per vertex, errors)");
   return cli::run(app, argc, argv, [&] {
     if (decode) {

@@ -111,6 +111,7 @@ void check_options(const format::AngleField& field, const QuantizeOptions& o) {
   const bool closing = o.context == IndexContext::closing || o.context == IndexContext::tet_closing;  // automatic skips them above 12 bits
   if (o.entropy && closing && std::max(o.bits, o.boundary_bits) > 12)
     throw InvalidInput("quantize: the closing contexts take at most 12 bits per angle (use --context tet)");
+  if (o.raw_coordinates && !o.placement) throw InvalidInput("quantize: raw coordinates are an option of placement coding");
   if (o.placement) {
     if (!field.positions) throw InvalidInput("quantize: placement coding needs the source positions (VPOS; mesh2angles writes them)");
     if (o.bits < 1) throw InvalidInput("quantize: placement coding needs bits >= 1");
@@ -353,7 +354,7 @@ Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& 
   format::CompressedField& f = out.file;
   f = container_of(field);
   detail::PlacementStats stats;
-  detail::PlacementCode code = detail::encode_placement(field.tets, topo, *field.positions, o.bits, &stats);
+  detail::PlacementCode code = detail::encode_placement(field.tets, topo, *field.positions, o.bits, !o.raw_coordinates, &stats);
   f.groups.push_back(std::move(code.group));
   f.vertex_moves = std::move(code.moves);
   const Positions& decoded_positions = stats.decoded;  // the encoder ran the decoder's arithmetic
@@ -403,7 +404,7 @@ format::AngleField dequantize(const format::CompressedField& file, const std::st
   }
   field.provenance = file.provenance;
   field.theta_bound = file.theta_bound;
-  if (file.groups.size() == 1 && file.groups[0].coding == format::IndexCoding::placement) {
+  if (file.groups.size() == 1 && format::is_placement(file.groups[0].coding)) {
     Positions decoded = detail::decode_placement(file.groups[0], field.tets, topo, name + ": chunk QANG (placement)");
     detail::apply_moves(file.vertex_moves, decoded, name + ": chunk pmov");
     field.angles = angles::dihedral_angles(decoded, field.tets);

@@ -291,6 +291,149 @@ Vec decode_raw(RangeDecoder& d, const std::string& what) {
   return x;
 }
 
+// Compact coordinates (coding 3, DAFQ.md 7.6): a position as its offset from a prediction that
+// both sides know, in steps of `scale` 2^-level; level 31 sends the raw f64 bits instead. Raw
+// coordinates cost 192 bits a vertex; on sliver meshes at few bits escapes and repair moves are
+// most of the file, and a dozen bits per coordinate place them as well.
+constexpr std::uint32_t kLevelBits = 5;
+constexpr std::uint32_t kRawLevel = 31;
+
+struct CoordinateModels {
+  BitTree level{kLevelBits};
+  IntegerModel offset;
+};
+
+bool usable_scale(double scale) { return std::isfinite(scale) && scale > 0; }
+
+Vec offset_position(const Vec& predicted, double scale, std::uint32_t level, const std::array<std::int64_t, 3>& o) {
+  const double step = std::ldexp(scale, -static_cast<int>(level));
+  return Vec(predicted[0] + step * static_cast<double>(o[0]), predicted[1] + step * static_cast<double>(o[1]),
+             predicted[2] + step * static_cast<double>(o[2]));
+}
+
+/// The offsets of x at `level`, or none when one does not fit the integer code (|o| < 2^31).
+std::optional<std::array<std::int64_t, 3>> offsets_at(const Vec& x, const Vec& predicted, double scale, std::uint32_t level) {
+  const double step = std::ldexp(scale, -static_cast<int>(level));
+  std::array<std::int64_t, 3> o{};
+  for (int i = 0; i < 3; ++i) {
+    const double steps = std::round((x[i] - predicted[i]) / step);
+    if (!(std::abs(steps) < 2147483648.0)) return std::nullopt;
+    o[static_cast<std::size_t>(i)] = static_cast<std::int64_t>(steps);
+  }
+  return o;
+}
+
+/// Code x around `predicted` at the first level from `first` up whose position `accept`s (the
+/// coarsest that does the job), else raw; returns the position the decoder will have.
+template <class Accept>
+Vec encode_coordinates(RangeEncoder& e, CoordinateModels& m, const Vec& x, const Vec& predicted, double scale,
+                       std::uint32_t first, Accept&& accept) {
+  if (usable_scale(scale))
+    for (std::uint32_t level = first; level < kRawLevel; ++level) {
+      const auto o = offsets_at(x, predicted, scale, level);
+      if (!o) break;  // finer levels only need larger offsets
+      const Vec q = offset_position(predicted, scale, level, *o);
+      if (!accept(q)) continue;
+      m.level.encode(e, level);
+      for (const std::int64_t oi : *o) m.offset.encode(e, zigzag(oi));
+      return q;
+    }
+  m.level.encode(e, kRawLevel);
+  encode_raw(e, x);
+  return x;
+}
+
+Vec decode_coordinates(RangeDecoder& d, CoordinateModels& m, const Vec& predicted, double scale, const std::string& what) {
+  const std::uint32_t level = m.level.decode(d);
+  if (level == kRawLevel) return decode_raw(d, what);
+  if (!usable_scale(scale)) throw FormatError(fmt::format("{}: an offset around a degenerate prediction (damaged stream)", what));
+  std::array<std::int64_t, 3> o{};
+  for (std::int64_t& oi : o) oi = unzigzag(m.offset.decode(d));
+  return offset_position(predicted, scale, level, o);
+}
+
+/// Coding 3's prediction of an escaped vertex over `face`: the apex of the regular tet on the
+/// face (on the side the face's orientation gives the apex), with the mean edge length as scale.
+std::pair<Vec, double> escape_prediction(const std::array<Vec, 3>& face) {
+  const double scale = ((face[1] - face[0]).norm() + (face[2] - face[1]).norm() + (face[0] - face[2]).norm()) / 3;
+  const Vec centroid = (face[0] + face[1] + face[2]) / 3;
+  const Vec normal = -(face[1] - face[0]).cross(face[2] - face[0]);
+  if (!(normal.norm() > 0)) return {centroid, scale};
+  return {centroid + std::sqrt(2.0 / 3.0) * scale * normal.normalized(), scale};
+}
+
+/// Coding 3's scale for a move of v: the mean length of the edges of v's tets at v, in the
+/// decoded positions P (before any move).
+double move_scale(const TetIndices& T, const VertexTets& vertex_tets, const Positions& P, int v) {
+  double sum = 0;
+  int n = 0;
+  for (const int t : vertex_tets.of(v))
+    for (int i = 0; i < 4; ++i)
+      if (const int u = T(t, i); u != v) sum += (P.row(u) - P.row(v)).norm(), ++n;
+  return n ? sum / n : 0.0;
+}
+
+/// The first level the encoder tries: a step of scale / 2^(bits + 2), a quarter of the offset
+/// that one codebook step of the angles moves a vertex by, so the coordinates add little error.
+std::uint32_t first_level(int bits) { return static_cast<std::uint32_t>(std::min(bits + 2, 30)); }
+
+/// Coding 3's tail: the repair's moves of `decoded` to `repaired`, each vertex (ascending) as the
+/// gap to the previous id and its offset from its decoded position, at the coarsest level that
+/// keeps every tet of the vertex at least half as positive as the repair left it (or at
+/// kMinNormalizedVolume). A tet is checked when each of its moved vertices is coded, with the
+/// others where they are then, so the last check of each tet sees its final positions.
+/// Returns the positions the decoder gets.
+Positions encode_moves(RangeEncoder& e, const TetIndices& T, const Positions& decoded, const Positions& repaired, int bits) {
+  const VertexTets vertex_tets(T, static_cast<int>(decoded.rows()));
+  std::vector<int> moved;
+  for (int v = 0; v < decoded.rows(); ++v)
+    if (decoded.row(v) != repaired.row(v)) moved.push_back(v);
+  IntegerModel count, gap;
+  CoordinateModels models;
+  count.encode(e, static_cast<std::uint32_t>(moved.size()));
+  Positions current = repaired;
+  const auto tet_volume = [&T](const Positions& P, int t) {
+    std::array<Vec, 4> p;
+    for (int i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = P.row(T(t, i)).transpose();
+    return angles::tet_normalized_volume(p);
+  };
+  int previous = -1;
+  for (const int v : moved) {
+    gap.encode(e, static_cast<std::uint32_t>(v - previous - 1));
+    previous = v;
+    const auto accept = [&](const Vec& x) {
+      current.row(v) = x.transpose();
+      for (const int t : vertex_tets.of(v)) {
+        const double target = tet_volume(repaired, t);
+        if (target > 0 && !(tet_volume(current, t) >= std::min(kMinNormalizedVolume, 0.5 * target))) return false;
+      }
+      return true;
+    };
+    const Vec x = encode_coordinates(e, models, repaired.row(v).transpose(), decoded.row(v).transpose(),
+                                     move_scale(T, vertex_tets, decoded, v), first_level(bits), accept);
+    current.row(v) = x.transpose();
+  }
+  return current;
+}
+
+void decode_moves(RangeDecoder& d, const TetIndices& T, Positions& P, const std::string& what) {
+  const VertexTets vertex_tets(T, static_cast<int>(P.rows()));
+  const Positions decoded = P;
+  IntegerModel count, gap;
+  CoordinateModels models;
+  const std::uint64_t n = count.decode(d);
+  if (n > static_cast<std::uint64_t>(P.rows()))
+    throw FormatError(fmt::format("{}: {} moves for {} vertices (damaged stream)", what, n, P.rows()));
+  std::int64_t previous = -1;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const std::int64_t v = previous + 1 + gap.decode(d);
+    if (v >= P.rows()) throw FormatError(fmt::format("{}: a move names vertex {}, but the mesh has {} vertices", what, v, P.rows()));
+    previous = v;
+    const int vi = static_cast<int>(v);
+    P.row(vi) = decode_coordinates(d, models, decoded.row(vi).transpose(), move_scale(T, vertex_tets, decoded, vi), what).transpose();
+  }
+}
+
 /// The apex that the indices q place over `face`.
 std::optional<Vec> apex_of(const Placer& placer, const std::array<Vec, 3>& face, const std::array<std::uint32_t, 3>& q) {
   const auto& cb = placer.codebook();
@@ -363,18 +506,19 @@ std::optional<Eigen::Vector3d> apex_from_angles(const std::array<Eigen::Vector3d
   return x;
 }
 
-PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo, const Positions& V, int bits,
+PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo, const Positions& V, int bits, bool compact,
                                PlacementStats* stats) {
   if (bits < 1 || bits > format::kMaxIndexBits) throw InvalidInput(fmt::format("quantize: placement needs bits in 1..16 (got {})", bits));
   format::QuantizedAngles g;
   g.selection = format::AngleSelection::all;
   g.bits = static_cast<std::uint8_t>(bits);
-  g.coding = format::IndexCoding::placement;
+  g.coding = compact ? format::IndexCoding::placement_compact : format::IndexCoding::placement;
   g.codebook = format::placement_codebook(bits);
   Placer placer(T, topo, g.codebook);
   placer.set_angle_floors(angle_floors(T, V));
   placer.set_preview(&V);
   PlacementModels models(bits);
+  CoordinateModels escapes;
   RangeEncoder enc;
   PlacementStats s;
   double squared_error = 0;
@@ -395,9 +539,19 @@ PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo
     const auto q = choose_indices(placer, v, face, p);
     ++s.n_placed;
     enc.bit(models.escape, q ? 0 : 1);
-    if (!q) {  // raw: the source position, or the nearest one found that keeps every tet positive
-      const Vec x = placer.positive_position(v, p);
-      encode_raw(enc, x);
+    if (!q) {  // the source position, or the nearest one found that keeps every tet positive
+      Vec x = placer.positive_position(v, p);
+      if (compact) {
+        // Rounded no worse than unrounded: for v's tets, and for the room left to later vertices.
+        const auto violations = placer.violations(v, x);
+        const int lookahead = placer.lookahead_inverted(v, x);
+        const auto [predicted, scale] = escape_prediction(face);
+        x = encode_coordinates(enc, escapes, x, predicted, scale, first_level(bits), [&](const Vec& y) {
+          return placer.violations(v, y) <= violations && placer.lookahead_inverted(v, y) <= lookahead;
+        });
+      } else {
+        encode_raw(enc, x);
+      }
       placer.place(v, x);
       squared_error += (x - p).squaredNorm();
       ++s.n_escaped;
@@ -413,11 +567,21 @@ PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo
     squared_error += (x - p).squaredNorm();
     placer.place(v, x);
   }
-  g.stream = enc.finish();
   s.rms_vertex_error = s.n_placed ? std::sqrt(squared_error / static_cast<double>(s.n_placed)) : 0.0;
   s.decoded = placer.positions();
-  PlacementCode code{std::move(g), repair_placement(T, topo, V, s.decoded, &s.repair_fell_back)};
+  PlacementCode code;
+  Positions repaired = s.decoded;
+  code.moves = repair_placement(T, topo, V, repaired, &s.repair_fell_back);
   s.n_moved = code.moves.size();
+  if (compact && (s.n_escaped > 0 || s.n_moved > 0)) {  // the moves go at the end of the stream
+    code.moves.clear();
+    s.decoded = encode_moves(enc, T, s.decoded, repaired, bits);
+  } else {  // without escapes coding 2's stream is the same, and 2.x readers read it
+    g.coding = format::IndexCoding::placement;
+    s.decoded = std::move(repaired);
+  }
+  g.stream = enc.finish();
+  code.group = std::move(g);
   if (stats) *stats = std::move(s);
   return code;
 }
@@ -446,7 +610,9 @@ Positions decode_placement(const format::QuantizedAngles& g, const TetIndices& T
                            const std::string& what) {
   const std::vector<double>& codebook = g.codebook;
   Placer placer(T, topo, codebook);
+  const bool compact = g.coding == format::IndexCoding::placement_compact;
   PlacementModels models(g.bits);
+  CoordinateModels escapes;
   RangeDecoder dec(g.stream.data(), g.stream.size(), what);
   std::uint64_t n_indices = 0;
   for (const int t : coding_order(T, topo).source) {
@@ -458,7 +624,13 @@ Positions decode_placement(const format::QuantizedAngles& g, const TetIndices& T
     }
     const int j = open[0], v = T(t, j);
     if (dec.bit(models.escape)) {
-      placer.place(v, decode_raw(dec, what));
+      if (!compact) {
+        placer.place(v, decode_raw(dec, what));
+        continue;
+      }
+      const std::array<Vec, 3> face = placer.face(t, j);
+      const auto [predicted, scale] = escape_prediction(face);
+      placer.place(v, decode_coordinates(dec, escapes, predicted, scale, what));
       continue;
     }
     std::array<std::uint32_t, 3> q{};
@@ -476,9 +648,11 @@ Positions decode_placement(const format::QuantizedAngles& g, const TetIndices& T
     if (!x) throw FormatError(fmt::format("{}: tet {}: the decoded angles place no vertex (damaged stream)", what, t));
     placer.place(v, *x);
   }
-  dec.finish();
   if (n_indices != g.n_indices) throw FormatError(fmt::format("{}: {} indices decoded, n_indices says {}", what, n_indices, g.n_indices));
-  return placer.positions();
+  Positions P = placer.positions();
+  if (compact) decode_moves(dec, T, P, what);
+  dec.finish();
+  return P;
 }
 
 } // namespace dihedra::apps::detail

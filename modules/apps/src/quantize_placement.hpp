@@ -58,8 +58,13 @@ struct PlacementCode {
 /// source position (closed loop: the encoder runs the decoder, so errors do not accumulate).
 /// Where a vertex had no candidate and its raw position still leaves tets inverted, the repair
 /// moves vertices around them until no decoded tet is inverted (see repair_placement).
+/// `compact` (coding 3, .dafq 3.0): escaped vertices and moves are coded as quantized offsets
+/// from positions the decoder predicts, the moves at the end of the stream (PlacementCode::moves
+/// stays empty); when there are neither, the group is coding 2, the same stream. Else (coding 2)
+/// they are raw f64 and the moves go to chunk pmov.
 [[nodiscard]] PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topology,
-                                                       const Positions& V, int bits, PlacementStats* stats = nullptr);
+                                                       const Positions& V, int bits, bool compact,
+                                                       PlacementStats* stats = nullptr);
 
 /// The repair after placement (DAFQ.md 6.4, informative): flatten::repair_tangles of the
 /// decoded positions P of the tets T against the source positions V; when it does not end,
@@ -72,7 +77,8 @@ struct PlacementCode {
 /// when a move names a vertex outside P.
 void apply_moves(const std::vector<format::VertexMove>& moves, Positions& P, const std::string& what);
 
-/// The positions that a placement group decodes to (vertices in no tet stay at the origin).
+/// The positions that a placement group decodes to (vertices in no tet stay at the origin); for
+/// coding 3 after the moves its stream ends with (coding 2's moves are chunk pmov: apply_moves).
 /// @throw dihedra::FormatError "WHAT: ..." on a damaged stream
 [[nodiscard]] Positions decode_placement(const format::QuantizedAngles& group, const TetIndices& T,
                                          const angles::Topology& topology, const std::string& what);

@@ -16,9 +16,10 @@ namespace dihedra::format {
 
 /// The newest version this code reads and writes. A field written with 1.0 features only
 /// (codings 0 and 1) is written as 1.x, so that 1.x readers still read it (DAFQ.md 11); minor 1
-/// adds the ancillary chunk bnds, minor 2 (placement only) the ancillary chunk pmov.
-inline constexpr std::uint16_t kCompressedFieldMajor = 2;
-inline constexpr std::uint16_t kCompressedFieldMinor = 2;
+/// adds the ancillary chunk bnds, minor 2 (placement only) the ancillary chunk pmov. Major 3 adds
+/// coding 3 (placement with compact coordinates); a field without it is written as 2.x or 1.x.
+inline constexpr std::uint16_t kCompressedFieldMajor = 3;
+inline constexpr std::uint16_t kCompressedFieldMinor = 0;
 
 /// Which angles a quantized group codes (field `selection` of chunk QANG).
 enum class AngleSelection : std::uint8_t {
@@ -32,7 +33,15 @@ enum class IndexCoding : std::uint8_t {
   packed = 0,  ///< `bits` bits per index, LSB first (the paper's fixed-rate code)
   range = 1,   ///< adaptive binary range coding with the context model `context`
   placement = 2,  ///< (2.0) three angles per added vertex, the others from the constraints (DAFQ.md 7.5)
+  /// (3.0) placement whose escaped vertices and repair moves are coded as quantized offsets from
+  /// positions the decoder predicts, the moves at the end of the stream (DAFQ.md 7.5, 7.6)
+  placement_compact = 3,
 };
+
+/// Whether `coding` is one of the placement codings (2 or 3): the same traversal and angles.
+inline bool is_placement(IndexCoding coding) {
+  return coding == IndexCoding::placement || coding == IndexCoding::placement_compact;
+}
 
 /// One QANG chunk: a codebook and the indices of the angles it codes.
 struct QuantizedAngles {
@@ -92,11 +101,11 @@ struct CompressedField {
 /// Read the first field of a path ("-" = stdin). @throw dihedra::IoError if it cannot be opened.
 [[nodiscard]] CompressedField read_compressed_field(const std::string& path);
 
-/// The major version `field` needs: 2 when a group uses placement coding, else 1.
+/// The major version `field` needs: 3 when a group uses coding 3, 2 when one uses coding 2, else 1.
 [[nodiscard]] std::uint16_t required_major(const CompressedField& field);
 
-/// The minor version `field` needs: 2 when it carries vertex moves (chunk pmov), 1 when it
-/// carries theta_bound (chunk bnds), else 0.
+/// The minor version `field` needs: 0 for major 3; else 2 when it carries vertex moves (chunk
+/// pmov), 1 when it carries theta_bound (chunk bnds), else 0.
 [[nodiscard]] std::uint16_t required_minor(const CompressedField& field);
 
 /// Write `field` as version required_major(field).required_minor(field); deterministic.

@@ -78,6 +78,10 @@ struct QuantizeOptions {
   /// (2^bits samples evenly over (0, pi)); the encoder picks, of the indices around the source
   /// angles, those that keep every tet positive and put the vertex nearest to its source.
   bool placement = false;
+  /// Placement only: send escaped vertices and the repair's moves as raw f64 coordinates (coding
+  /// 2 with chunk pmov, .dafq 2.2) instead of quantized offsets from predicted positions (coding
+  /// 3, .dafq 2.3, the default): for readers of 2.2, and to measure what the offsets save.
+  bool raw_coordinates = false;
 };
 
 /// Rate and quantization error of one group of angles.
@@ -106,7 +110,7 @@ struct QuantizeReport {
   bool placement = false;        ///< placement coding (the decoded angles are those of decoded positions)
   std::uint64_t n_raw_vertices = 0;  ///< placement: vertices sent as raw coordinates (components' first
                                      ///< tets, and vertices no candidate could place with every tet positive)
-  std::uint64_t n_moved_vertices = 0;  ///< placement: vertices the repair moves after decoding (chunk pmov)
+  std::uint64_t n_moved_vertices = 0;  ///< placement: vertices the repair moves after decoding (in the stream, or chunk pmov)
   bool repair_fell_back = false;       ///< placement: the repair sent every vertex at its source position
   std::uint64_t n_inverted_decoded = 0;  ///< placement: decoded tets that are inverted (0 unless the
                                          ///< source itself has inverted tets: the repair removes them)
