@@ -12,7 +12,9 @@
 // angles-edit polycube (labels and splits: patches, invalid patches, unresolved faces);
 // --deformation-steps 0 starts flattening from the source instead of the deformation;
 // --free-deformation-steps N labels a label-free deformation of the source instead (PolycubeOptions).
+// --deformed-angles flattens towards the deformed start's angles (PolycubeOptions::deformed_angles).
 // Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--free-deformation-steps N]
+//                 [--deformed-angles]
 //                 [--no-dataset] [--no-spheres]
 //                 [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
@@ -65,6 +67,7 @@ bool g_relax = true;       ///< --no-relax: flatten keeps theta_b for every tet 
 bool g_verbose = false;    ///< --verbose: flatten's progress on stderr, every 10th iteration
 double g_smoothing = -1;   ///< --smoothing W: weight of the automatic labels' smoothing (default: PolycubeOptions')
 int g_deformation_steps = -1;  ///< --deformation-steps N: the start deformation's Newton steps (0: from the source)
+bool g_deformed_angles = false;  ///< --deformed-angles: flatten towards the deformed start's angles
 int g_free_steps = -1;         ///< --free-deformation-steps N: the label-free deformation's steps (0: labels from the source)
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
@@ -89,6 +92,7 @@ Row run(const std::string& path, long target_tets, double budget) {
   if (g_smoothing >= 0) po.smoothing = g_smoothing;
   if (g_deformation_steps >= 0) po.deformation_iterations = g_deformation_steps;
   if (g_free_steps >= 0) po.free_deformation_iterations = g_free_steps;
+  po.deformed_angles = g_deformed_angles;
   const auto prep = dihedra::apps::prepare_polycube(field, {}, po);
   r.t_edit = since(t);
   r.genus = prep.genus;
@@ -206,6 +210,7 @@ int main(int argc, char** argv) {
       g_deformation_steps = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--free-deformation-steps") && i + 1 < argc)
       g_free_steps = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
+    else if (!std::strcmp(argv[i], "--deformed-angles")) g_deformed_angles = true;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

@@ -23,7 +23,8 @@
 //   repair moves as compact offsets); place-raw: the same with raw coordinates (.dafq 2.2).
 //   Default: paper range-none range range-shape range-rdo bnd bnd-rdo bnd+ place.
 //   --write-cube N FILE: write cube_mesh(N, 0.2) to FILE (any mesh format) and stop
-//   --rates-only: print the geometry bits per vertex of each coding, without decoding
+//   --rates-only: print the geometry bits per vertex of each coding, without flattening (placement:
+//               also the decoded positions' inverted tets and rms error over the diagonal, no fit)
 //   --flatten-phases N: cap of the flattening phases per decode (default 3; the tool's is 12)
 //   --untangle: reconstruct with reconstruct::Options::untangle (angles2mesh --untangle): the
 //               tets a field that did not flatten leaves inverted are untangled locally; the
@@ -280,8 +281,13 @@ void rates(const std::string& name, const TetMesh& mesh, const std::vector<int>&
     for (const std::string& c : codings) {
       const apps::Quantized q = apps::quantize(field, coding_of(c, bits).options);
       line += fmt::format("  {} {:.2f}", c, q.report.geometry_bpv);
-      if (q.report.placement)  // the decoder's positions are the encoder's (bit for bit)
-        line += fmt::format(" (raw {}, moved {}, inverted {})", q.report.n_raw_vertices, q.report.n_moved_vertices, q.report.n_inverted_decoded);
+      if (q.report.placement) {  // the decoded positions, in the source's frame: their error bounds the fitted one
+        const format::AngleField decoded = apps::dequantize(q.file, name);
+        const double diagonal = (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm();
+        const double error = std::sqrt((*decoded.positions - mesh.V).squaredNorm() / static_cast<double>(mesh.V.rows())) / diagonal;
+        line += fmt::format(" (raw {}, moved {}, inverted {}, vert/diag {:.1e})", q.report.n_raw_vertices, q.report.n_moved_vertices,
+                            angles::tet_quality(*decoded.positions, decoded.tets).n_inverted, error);
+      }
     }
     fmt::print("{}  (connectivity {:.2f})\n", line, apps::quantize(field, coding_of("paper", bits).options).report.connectivity_bpv);
     std::fflush(stdout);

@@ -48,15 +48,19 @@ struct Outcome {
   int inverted = 0;
   apps::NormalDeviation deviation;
   double max_angle_diff_deg = 0;  ///< flattened vs reconstructed
+  double rms_change = 0;          ///< flattening's rms change of the prepared angles, radians
   int n_tets = 0;
 };
 
-Outcome polycube(format::AngleField field, const std::vector<format::FaceLabel>& labels = {}) {
+Outcome polycube(format::AngleField field, const std::vector<format::FaceLabel>& labels = {},
+                 const apps::PolycubeOptions& options = {}) {
   Outcome o;
-  o.prep = apps::prepare_polycube(field, labels);
+  o.prep = apps::prepare_polycube(field, labels, options);
   flatten::Options fo;
   fo.immersion = reconstruct::positions_for_flattening;
-  o.converged = flatten::flatten(field, fo).converged;
+  const flatten::Report fr = flatten::flatten(field, fo);
+  o.converged = fr.converged;
+  o.rms_change = fr.rms_change;
   const auto rec = reconstruct::reconstruct(field);
   o.inverted = angles::tet_quality(rec.V, field.tets).n_inverted;
   o.deviation = apps::normal_deviation(rec.V, field.tets, field.face_labels);
@@ -383,6 +387,35 @@ TEST_CASE("free-axis deformation: a ball becomes nearly a cube without labels, a
   CHECK(apps::normal_deviation(*field.positions, field.tets, field.face_labels).mean_deg < 5);
 }
 
+TEST_CASE("polycube deformed angles: flattening goes towards the deformed start's angles and changes them less") {
+  const format::AngleField source = angles::angle_field_of(apps::ball_mesh(6));
+  apps::PolycubeOptions o;
+  o.free_deformation_iterations = 100;
+  o.deformation_iterations = 100;
+  apps::PolycubeOptions deformed = o;
+  deformed.deformed_angles = true;
+  // The prepared field: DIHA are the angles of VPOS, and theta_b lies below them.
+  format::AngleField field = source;
+  const apps::PolycubeReport r = apps::prepare_polycube(field, {}, deformed);
+  CHECK(r.deformed_angles);
+  CHECK((field.angles - angles::dihedral_angles(*field.positions, field.tets)).cwiseAbs().maxCoeff() == 0);
+  REQUIRE(field.theta_bound.has_value());
+  CHECK(*field.theta_bound <= 0.5 * field.angles.minCoeff());
+  // Without a deformation there is no deformed start: the source's angles stay.
+  apps::PolycubeOptions none;
+  none.deformed_angles = true;
+  format::AngleField plain = source;
+  CHECK_FALSE(apps::prepare_polycube(plain, {}, none).deformed_angles);
+  CHECK((plain.angles - angles::dihedral_angles(*plain.positions, plain.tets)).cwiseAbs().maxCoeff() == 0);  // VPOS is the source
+  // Both reach a cube; towards the deformed angles flattening has far less to change.
+  const Outcome from_source = polycube(source, {}, o), from_deformed = polycube(source, {}, deformed);
+  check_cube(from_source, "source angles");
+  check_cube(from_deformed, "deformed angles");
+  MESSAGE("rms change " << from_source.rms_change << " rad (source angles), " << from_deformed.rms_change << " (deformed); normals max "
+                        << from_source.deviation.max_deg << ", " << from_deformed.deviation.max_deg << " deg");
+  CHECK(from_deformed.rms_change < 0.5 * from_source.rms_change);
+}
+
 namespace {
 /// The box [-1,1]^2 x [0,h] (n x n x m cells, n even) cut along the half-plane y = 0, x > 0: the
 /// tets below the plane get their own copies of its vertices, so the cut becomes two boundary
@@ -570,7 +603,7 @@ std::string box_obj(double turn_deg, const char* odd_group = nullptr) {
 } // namespace
 
 #ifdef DIHEDRA_WITH_TETGEN
-TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free-deformation-steps 100] --deformation-steps 100 | "
+TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free-deformation-steps 100 [--deformed-angles]] --deformation-steps 100 | "
           "angles-flatten | angles2mesh") {
   if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
     MESSAGE("skipped: the tools are not built");
@@ -578,14 +611,16 @@ TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free
   }
   const std::string dir = test::temp_dir(), sphere = test::source_dir() + "/data/sphere.off";
   // The labelled deformation from the source, then the free-axis one giving the labels first.
-  for (const std::string free : {"", "--free-deformation-steps 100 "}) {
+  for (const std::string free : {"", "--free-deformation-steps 100 ", "--free-deformation-steps 100 --deformed-angles "}) {
     CAPTURE(free);
     const std::string cmd = test::tool("mesh2angles") + " -q " + sphere + " | " + test::tool("angles-edit") + " -q polycube " +
                             free + "--deformation-steps 100 --write-labels " + dir + "/used.labels --stats " + dir +
                             "/edit.json | " + test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q -o " + dir +
                             "/cube.mesh";
     std::string log;
-    REQUIRE(test::run_command("bash -o pipefail -c '" + cmd + "'", &log) == 0);
+    const int rc = test::run_command("bash -o pipefail -c '" + cmd + "'", &log);
+    INFO(log);
+    REQUIRE(rc == 0);
     const std::string edit = test::slurp(dir + "/edit.json");
     const auto at = edit.find("\"deformation\"");
     REQUIRE(at != std::string::npos);
@@ -596,6 +631,9 @@ TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free
     };
     CHECK(count("steps") > 0);
     CHECK((count("free_steps") > 0) == !free.empty());
+    const bool deformed_angles = free.find("--deformed-angles") != std::string::npos;
+    CHECK((edit.find("\"target_angles\": \"deformed\"") != std::string::npos) == deformed_angles);
+    CHECK((edit.find("\"target_angles\": \"source\"") != std::string::npos) == !deformed_angles);
     const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
     CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
     const auto used = format::labels_for_boundary(format::read_label_file(dir + "/used.labels"), cube.T, "used.labels");

@@ -84,6 +84,9 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
         ? fmt::format("a locally injective deformation towards the polycube ({} + {} Newton steps, patches within {:.2g} of the "
                       "diagonal from a plane)", r.free_deformation_iterations, r.deformation_iterations, r.deformation_gap)
         : std::string("the source (the deformation made no step)"));
+  if (opt.deformed_angles)
+    cli::note("polycube: target angles (DIHA): {}", r.deformed_angles ? "those of the deformed start (VPOS)"
+                                                                      : "the source's (no deformation made VPOS)");
   if (r.n_invalid_patches) cli::warn("polycube: {} patches cannot be axis-aligned polygons (turning number): flattening will not meet every constraint", r.n_invalid_patches);
   if (r.n_height_conflicts)
     cli::warn("polycube: {} patches have plane heights that no polycube orders (their sides order the heights in a cycle): flattening will not meet every constraint",
@@ -126,6 +129,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("deformation.free_steps", r.free_deformation_iterations);
   st.set("deformation.steps", r.deformation_iterations);
   st.set("deformation.plane_gap", V{r.deformation_gap});
+  st.set("deformation.target_angles", r.deformed_angles ? "deformed" : "source");
   st.set("genus", r.genus);
   st.set("local_injectivity", injectivity);
   st.set("seconds", V{clock.seconds()});
@@ -204,6 +208,9 @@ int main(int argc, char** argv) {
                        "of patch boundaries is read from it, and it starts angles-flatten; 0 labels the source")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
+  polycube->add_flag("--deformed-angles", pc.deformed_angles,
+                     "with a deformation: flatten towards the angles of the deformed start (VPOS) instead of the source's, "
+                     "so that features stay aligned as the deformation left them");
   polycube->add_flag("--cleanup", pc.cleanup_given_labels, "clean up given labels too (automatic labels always are)");
   polycube->add_option("--stats", stats_path, "write a JSON summary (labels, splits, genus, seconds)");
   auto* info = app.add_subcommand("info", "print the sections, counts, topology and constraint residuals of a field");

@@ -882,7 +882,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   field.theta_bound = bound;
   report.theta_bound = bound;
   // VPOS, the start of flattening: the free-axis deformation when it gave the labels, then the
-  // labelled deformation from there; the angles stay the source's.
+  // labelled deformation from there; the angles stay the source's unless options.deformed_angles.
   Positions start = sp.shape_positions();
   report.deformation_gap = patch_plane_gap(s, P, start);
   if (options.deformation_iterations > 0) {
@@ -895,7 +895,13 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
       report.deformation_gap = patch_plane_gap(s, P, start);
     }
   }
+  const bool deformed = report.free_deformation_iterations > 0 || (report.deformation_iterations > 0 && report.deformation_inverted == 0);
   field.positions = std::move(start);
+  if (options.deformed_angles && deformed) {
+    field.angles = angles::dihedral_angles(*field.positions, field.tets);
+    if (options.bound_below_source) field.theta_bound = report.theta_bound = std::min(bound, 0.5 * field.angles.minCoeff());
+    report.deformed_angles = true;
+  }
   report.n_turn_conflicts = detail::turn_conflicts(*field.positions, field.tets, topo, field.edge_sums);
   return report;
 }

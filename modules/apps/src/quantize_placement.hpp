@@ -37,9 +37,9 @@ inline double bound_inside(double sharpest, double base) { return std::min(base,
 /// What the encoder did, for the report.
 struct PlacementStats {
   std::uint64_t n_placed = 0;     ///< tets that added a vertex from three coded angles
-  std::uint64_t n_escaped = 0;    ///< of them, vertices sent raw because no candidate kept every tet positive
+  std::uint64_t n_escaped = 0;    ///< of them, vertices sent as coordinates because no candidate kept every tet positive
   std::uint64_t n_seed_vertices = 0;  ///< raw vertices of the first tet of each component
-  std::uint64_t n_moved = 0;      ///< vertices the repair moved (chunk pmov)
+  std::uint64_t n_moved = 0;      ///< vertices the repair moved (coding 3: in the stream; coding 2: chunk pmov)
   bool repair_fell_back = false;  ///< the repair gave up and moved every vertex to its source position
   double rms_vertex_error = 0;    ///< decoded against source positions, over the placed vertices
   Positions decoded;              ///< what the decoder gives: decode_placement, then the moves

@@ -51,6 +51,13 @@ struct PolycubeOptions {
   /// the nearest axes of the deformed normals, the convexity of patch boundaries is read from the
   /// deformed surface, and VPOS starts from it; 0: labels and convexity from the source.
   int free_deformation_iterations = 0;
+  /// When a deformation made VPOS: flatten towards its angles instead of the source's (DIHA =
+  /// the angles of VPOS, theta_b at most half their smallest). Edge sums leave each feature free
+  /// to turn about the normal of the patch it stands on; towards the source's angles flattening
+  /// turns it as the source is turned, and the axis rows of reconstruction then put the
+  /// difference into slivers (elephant_libigl: normals 7.3 deg off at most). Towards the
+  /// deformed angles the features stay aligned as the deformation left them.
+  bool deformed_angles = false;
 };
 
 struct PolycubeReport {
@@ -87,10 +94,15 @@ struct PolycubeReport {
   /// construction), and the largest extent of a patch along its axis over the bbox diagonal.
   int deformation_iterations = 0, deformation_inverted = 0;
   int free_deformation_iterations = 0;  ///< steps of the free-axis deformation (0: labels from the source)
+  bool deformed_angles = false;  ///< DIHA are the angles of the deformed VPOS (PolycubeOptions::deformed_angles)
   double deformation_gap = 0;
 };
 
 /// Prepare `field` (which must carry source positions, VPOS) for a polycube map:
+/// - with options.free_deformation_iterations > 0 and no labels given: first a deformation of the
+///   source towards some polycube without labels (L1 polycube, rotated into the label frame
+///   nearest the source); the automatic labels, the convexity of patch boundaries and VPOS then
+///   come from that deformed shape (the angles stay the source's);
 /// - labels: `labels` when not empty, else the field's PLAB, else each boundary triangle's
 ///   nearest axis, smoothed, followed by a cleanup (teeth of a patch boundary, patches touching
 ///   an opposite label, small patches, patches pinched at a vertex, triangles whose vertices all

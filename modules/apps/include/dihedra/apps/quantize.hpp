@@ -108,8 +108,9 @@ struct QuantizeReport {
   bool reordered = false;        ///< the tets are coded (and decode) in traversal order
   bool shaped = false;           ///< indices chosen by noise shaping (else the nearest samples)
   bool placement = false;        ///< placement coding (the decoded angles are those of decoded positions)
-  std::uint64_t n_raw_vertices = 0;  ///< placement: vertices sent as raw coordinates (components' first
-                                     ///< tets, and vertices no candidate could place with every tet positive)
+  std::uint64_t n_raw_vertices = 0;  ///< placement: vertices sent as coordinates (components' first tets,
+                                     ///< raw; vertices no candidate could place with every tet positive, raw
+                                     ///< or compact)
   std::uint64_t n_moved_vertices = 0;  ///< placement: vertices the repair moves after decoding (in the stream, or chunk pmov)
   bool repair_fell_back = false;       ///< placement: the repair sent every vertex at its source position
   std::uint64_t n_inverted_decoded = 0;  ///< placement: decoded tets that are inverted (0 unless the
