@@ -145,6 +145,9 @@ TEST_CASE("placement: refused options and damaged streams") {
   format::AngleField no_positions = field;
   no_positions.positions.reset();
   CHECK_THROWS_WITH_AS((void)apps::quantize(no_positions, placement(5)), doctest::Contains("source positions"), InvalidInput);
+  apps::QuantizeOptions raw_alone;
+  raw_alone.raw_coordinates = true;
+  CHECK_THROWS_WITH_AS((void)apps::quantize(field, raw_alone), doctest::Contains("option of placement"), InvalidInput);
 
   const format::CompressedField good = apps::quantize(field, placement(5)).file;
   // A placement group in a file that says 1.0 is refused by the reader.
@@ -152,10 +155,16 @@ TEST_CASE("placement: refused options and damaged streams") {
   old[8] = 1;
   std::stringstream s(std::string(old.begin(), old.end()));
   CHECK_THROWS_AS((void)format::read_compressed_field(s, "mem"), FormatError);
-  // Every damaged byte of the stream: FormatError or a decode, never a crash or another error.
+  // Every damaged byte of the stream: FormatError or a decode, never a crash or another error;
+  // also of a coding 3 stream (escapes and moves as offsets) of a strongly jittered cube.
   const auto [rejected, trials] = test::damaged_decodes(good, [](format::CompressedField& f) -> auto& { return f.groups[0].stream; }, {0x01, 0x80});
   MESSAGE(rejected << " of " << trials << " damaged placement streams rejected");
   CHECK(rejected > trials / 2);
+  const format::CompressedField compact = apps::quantize(angles::angle_field_of(test::cube_mesh(4, 0.35, 1)), placement(2)).file;
+  REQUIRE(compact.groups[0].coding == format::IndexCoding::placement_compact);
+  const auto [rejected3, trials3] = test::damaged_decodes(compact, [](format::CompressedField& f) -> auto& { return f.groups[0].stream; }, {0x01, 0x80});
+  MESSAGE(rejected3 << " of " << trials3 << " damaged coding 3 streams rejected");
+  CHECK(rejected3 > trials3 / 2);
   format::CompressedField bad = good;
   bad.groups[0].n_indices += 3;
   CHECK_THROWS_WITH_AS((void)apps::dequantize(bad, "mem"), doctest::Contains("indices"), FormatError);
