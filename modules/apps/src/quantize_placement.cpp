@@ -291,7 +291,7 @@ Vec decode_raw(RangeDecoder& d, const std::string& what) {
   return x;
 }
 
-// Compact coordinates (coding 3, DAFQ.md 7.6): a position as its offset from a prediction that
+// Compact coordinates (coding 3, DAFQ.md 7.5.1): a position as its offset from a prediction that
 // both sides know, in steps of `scale` 2^-level; level 31 sends the raw f64 bits instead. Raw
 // coordinates cost 192 bits a vertex; on sliver meshes at few bits escapes and repair moves are
 // most of the file, and a dozen bits per coordinate place them as well.
@@ -305,15 +305,17 @@ struct CoordinateModels {
 
 bool usable_scale(double scale) { return std::isfinite(scale) && scale > 0; }
 
+double grid_step(double scale, std::uint32_t level) { return std::ldexp(scale, -static_cast<int>(level)); }
+
 Vec offset_position(const Vec& predicted, double scale, std::uint32_t level, const std::array<std::int64_t, 3>& o) {
-  const double step = std::ldexp(scale, -static_cast<int>(level));
+  const double step = grid_step(scale, level);
   return Vec(predicted[0] + step * static_cast<double>(o[0]), predicted[1] + step * static_cast<double>(o[1]),
              predicted[2] + step * static_cast<double>(o[2]));
 }
 
 /// The offsets of x at `level`, or none when one does not fit the integer code (|o| < 2^31).
 std::optional<std::array<std::int64_t, 3>> offsets_at(const Vec& x, const Vec& predicted, double scale, std::uint32_t level) {
-  const double step = std::ldexp(scale, -static_cast<int>(level));
+  const double step = grid_step(scale, level);
   std::array<std::int64_t, 3> o{};
   for (int i = 0; i < 3; ++i) {
     const double steps = std::round((x[i] - predicted[i]) / step);
@@ -377,20 +379,18 @@ double move_scale(const TetIndices& T, const VertexTets& vertex_tets, const Posi
 /// that one codebook step of the angles moves a vertex by, so the coordinates add little error.
 std::uint32_t first_level(int bits) { return static_cast<std::uint32_t>(std::min(bits + 2, 30)); }
 
-/// Coding 3's tail: the repair's moves of `decoded` to `repaired`, each vertex (ascending) as the
-/// gap to the previous id and its offset from its decoded position, at the coarsest level that
-/// keeps every tet of the vertex at least half as positive as the repair left it (or at
+/// Coding 3's tail: the repair's `moves` (ascending ids) of `decoded` to `repaired`, each vertex as
+/// the gap to the previous id and its offset from its decoded position, at the coarsest level
+/// that keeps every tet of the vertex at least half as positive as the repair left it (or at
 /// kMinNormalizedVolume). A tet is checked when each of its moved vertices is coded, with the
 /// others where they are then, so the last check of each tet sees its final positions.
 /// Returns the positions the decoder gets.
-Positions encode_moves(RangeEncoder& e, const TetIndices& T, const Positions& decoded, const Positions& repaired, int bits) {
+Positions encode_moves(RangeEncoder& e, const TetIndices& T, const Positions& decoded, const Positions& repaired,
+                       const std::vector<format::VertexMove>& moves, int bits) {
   const VertexTets vertex_tets(T, static_cast<int>(decoded.rows()));
-  std::vector<int> moved;
-  for (int v = 0; v < decoded.rows(); ++v)
-    if (decoded.row(v) != repaired.row(v)) moved.push_back(v);
   IntegerModel count, gap;
   CoordinateModels models;
-  count.encode(e, static_cast<std::uint32_t>(moved.size()));
+  count.encode(e, static_cast<std::uint32_t>(moves.size()));
   Positions current = repaired;
   const auto tet_volume = [&T](const Positions& P, int t) {
     std::array<Vec, 4> p;
@@ -398,15 +398,22 @@ Positions encode_moves(RangeEncoder& e, const TetIndices& T, const Positions& de
     return angles::tet_normalized_volume(p);
   };
   int previous = -1;
-  for (const int v : moved) {
+  // Per tet of v, once per move: the normalized volume a rounded position must keep (none for a
+  // tet the repair left non-positive: only a source with inverted tets has one).
+  std::vector<std::optional<double>> min_volume;
+  for (const format::VertexMove& m : moves) {
+    const int v = static_cast<int>(m.vertex);
     gap.encode(e, static_cast<std::uint32_t>(v - previous - 1));
     previous = v;
+    const auto tets = vertex_tets.of(v);
+    min_volume.clear();
+    for (const int t : tets)
+      if (const double target = tet_volume(repaired, t); target > 0) min_volume.emplace_back(std::min(kMinNormalizedVolume, 0.5 * target));
+      else min_volume.emplace_back();
     const auto accept = [&](const Vec& x) {
       current.row(v) = x.transpose();
-      for (const int t : vertex_tets.of(v)) {
-        const double target = tet_volume(repaired, t);
-        if (target > 0 && !(tet_volume(current, t) >= std::min(kMinNormalizedVolume, 0.5 * target))) return false;
-      }
+      for (std::size_t k = 0; k < tets.size(); ++k)
+        if (min_volume[k] && !(tet_volume(current, tets[k]) >= *min_volume[k])) return false;
       return true;
     };
     const Vec x = encode_coordinates(e, models, repaired.row(v).transpose(), decoded.row(v).transpose(),
@@ -574,8 +581,8 @@ PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo
   code.moves = repair_placement(T, topo, V, repaired, &s.repair_fell_back);
   s.n_moved = code.moves.size();
   if (compact && (s.n_escaped > 0 || s.n_moved > 0)) {  // the moves go at the end of the stream
+    s.decoded = encode_moves(enc, T, s.decoded, repaired, code.moves, bits);
     code.moves.clear();
-    s.decoded = encode_moves(enc, T, s.decoded, repaired, bits);
   } else {  // without escapes coding 2's stream is the same, and 2.x readers read it
     g.coding = format::IndexCoding::placement;
     s.decoded = std::move(repaired);
