@@ -322,12 +322,13 @@ TEST_CASE("polycube: turn conflicts count the patch-boundary edges that the star
   CHECK(r.n_concave_edges == 0);
   CHECK(r.n_turn_conflicts == 0);  // a box turns convex at every patch boundary, as prescribed
   const angles::Topology topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
-  CHECK(apps::detail::turn_conflicts(*field.positions, field.tets, topo, field.edge_sums) == 0);
+  const DihedralAngles start = angles::dihedral_angles(*field.positions, field.tets);
+  CHECK(apps::detail::turn_conflicts(start, topo, field.edge_sums) == 0);
   // Prescribed concave instead, every one of them turns the other way; flat and interior edges never count.
   std::vector<format::EdgeSum> concave = field.edge_sums;
   for (auto& e : concave)
     if (std::abs(e.value - kPi / 2) < 1e-12) e.value = 3 * kPi / 2;
-  CHECK(apps::detail::turn_conflicts(*field.positions, field.tets, topo, concave) == r.n_convex_edges);
+  CHECK(apps::detail::turn_conflicts(start, topo, concave) == r.n_convex_edges);
 }
 
 TEST_CASE("free-axis deformation: the L1 energy's gradient matches central differences, and it vanishes on an axis-aligned box") {

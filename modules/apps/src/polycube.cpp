@@ -897,12 +897,13 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   }
   const bool deformed = report.free_deformation_iterations > 0 || (report.deformation_iterations > 0 && report.deformation_inverted == 0);
   field.positions = std::move(start);
+  DihedralAngles start_angles = angles::dihedral_angles(*field.positions, field.tets);
+  report.n_turn_conflicts = detail::turn_conflicts(start_angles, topo, field.edge_sums);
   if (options.deformed_angles && deformed) {
-    field.angles = angles::dihedral_angles(*field.positions, field.tets);
+    field.angles = std::move(start_angles);
     if (options.bound_below_source) field.theta_bound = report.theta_bound = std::min(bound, 0.5 * field.angles.minCoeff());
     report.deformed_angles = true;
   }
-  report.n_turn_conflicts = detail::turn_conflicts(*field.positions, field.tets, topo, field.edge_sums);
   return report;
 }
 

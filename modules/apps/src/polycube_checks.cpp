@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "polycube_checks.hpp"
 
-#include <dihedra/angles/dihedral.hpp>
 #include <dihedra/format/polycube_labels.hpp>
 
 #include <Eigen/Geometry>
@@ -81,9 +80,8 @@ int height_conflicts(const std::vector<int>& label, const std::vector<PatchBound
   return conflicts;
 }
 
-int turn_conflicts(const Positions& V, const TetIndices& T, const angles::Topology& topo, const std::vector<format::EdgeSum>& sums) {
+int turn_conflicts(const DihedralAngles& A, const angles::Topology& topo, const std::vector<format::EdgeSum>& sums) {
   constexpr double kPi = std::numbers::pi, kMargin = 0.25;
-  const DihedralAngles A = angles::dihedral_angles(V, T);
   int conflicts = 0;
   for (const auto& e : sums) {
     const int id = topo.find_edge(e.a, e.b);

@@ -37,10 +37,10 @@ std::vector<char> bad_turning(const std::vector<int>& label, const std::vector<P
 /// The patches whose plane heights no order admits (see polycube_checks.cpp).
 int height_conflicts(const std::vector<int>& label, const std::vector<PatchBoundary>& boundaries);
 
-/// The boundary edges of `sums` prescribed convex (pi/2) that (V, T) turns concave (angle sum
-/// above pi + 0.25), or prescribed concave (3 pi/2) that it turns convex (below pi - 0.25):
-/// PolycubeReport::n_turn_conflicts. Interior edges and flat (pi) ones are not counted.
-/// `topo`: the topology of T.
-int turn_conflicts(const Positions& V, const TetIndices& T, const angles::Topology& topo, const std::vector<format::EdgeSum>& sums);
+/// The boundary edges of `sums` prescribed convex (pi/2) that the dihedral angles A turn concave
+/// (angle sum above pi + 0.25), or prescribed concave (3 pi/2) that they turn convex (below
+/// pi - 0.25): PolycubeReport::n_turn_conflicts. Interior edges and flat (pi) ones are not
+/// counted. `topo`: the topology of A's tets.
+int turn_conflicts(const DihedralAngles& A, const angles::Topology& topo, const std::vector<format::EdgeSum>& sums);
 
 } // namespace dihedra::apps::detail
