@@ -13,8 +13,9 @@
 // --deformation-steps 0 starts flattening from the source instead of the deformation;
 // --free-deformation-steps N labels a label-free deformation of the source instead (PolycubeOptions).
 // --deformed-angles flattens towards the deformed start's angles (PolycubeOptions::deformed_angles).
+// --snap-patches holds every patch on its plane after reconstruction (reconstruct::Options::snap_patches).
 // Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--free-deformation-steps N]
-//                 [--deformed-angles]
+//                 [--deformed-angles] [--snap-patches]
 //                 [--no-dataset] [--no-spheres]
 //                 [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
@@ -68,6 +69,7 @@ bool g_verbose = false;    ///< --verbose: flatten's progress on stderr, every 1
 double g_smoothing = -1;   ///< --smoothing W: weight of the automatic labels' smoothing (default: PolycubeOptions')
 int g_deformation_steps = -1;  ///< --deformation-steps N: the start deformation's Newton steps (0: from the source)
 bool g_deformed_angles = false;  ///< --deformed-angles: flatten towards the deformed start's angles
+bool g_snap = false;  ///< --snap-patches: reconstruct::Options::snap_patches
 int g_free_steps = -1;         ///< --free-deformation-steps N: the label-free deformation's steps (0: labels from the source)
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
@@ -133,8 +135,14 @@ Row run(const std::string& path, long target_tets, double budget) {
   r.iterations = fl.iterations;
   r.violation = std::max(fl.violations.max_equality(), fl.violations.max_inequality());
   t = Clock::now();
-  const auto rec = dihedra::reconstruct::reconstruct(field);
+  dihedra::reconstruct::Options ro;
+  ro.snap_patches = g_snap;
+  const auto rec = dihedra::reconstruct::reconstruct(field, ro);
   r.t_reconstruct = since(t);
+  if (g_snap && g_verbose)
+    fmt::print(stderr, "  snap: {}, largest move {:.2e} of the diagonal, {} inverted before, {} snapped\n",
+               rec.report.snapped ? "applied" : "not applied", rec.report.snap_move, rec.report.n_inverted_unsnapped,
+               rec.report.n_inverted_snapped);
   r.t_total = since(t0);
   const auto quality = dihedra::angles::tet_quality(rec.V, field.tets);
   r.inverted = quality.n_inverted;
@@ -211,6 +219,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--free-deformation-steps") && i + 1 < argc)
       g_free_steps = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--deformed-angles")) g_deformed_angles = true;
+    else if (!std::strcmp(argv[i], "--snap-patches")) g_snap = true;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

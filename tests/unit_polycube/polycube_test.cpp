@@ -605,7 +605,7 @@ std::string box_obj(double turn_deg, const char* odd_group = nullptr) {
 
 #ifdef DIHEDRA_WITH_TETGEN
 TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free-deformation-steps 100 [--deformed-angles]] --deformation-steps 100 | "
-          "angles-flatten | angles2mesh") {
+          "angles-flatten | angles2mesh [--snap-patches]") {
   if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
     MESSAGE("skipped: the tools are not built");
     return;
@@ -614,10 +614,12 @@ TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free
   // The labelled deformation from the source, then the free-axis one giving the labels first.
   for (const std::string free : {"", "--free-deformation-steps 100 ", "--free-deformation-steps 100 --deformed-angles "}) {
     CAPTURE(free);
+    const bool deformed_angles = free.find("--deformed-angles") != std::string::npos;
+    const std::string snap = deformed_angles ? "--snap-patches " : "";  // the last variant also snaps the patches
     const std::string cmd = test::tool("mesh2angles") + " -q " + sphere + " | " + test::tool("angles-edit") + " -q polycube " +
                             free + "--deformation-steps 100 --write-labels " + dir + "/used.labels --stats " + dir +
-                            "/edit.json | " + test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q -o " + dir +
-                            "/cube.mesh";
+                            "/edit.json | " + test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q " + snap +
+                            "--stats " + dir + "/rec.json -o " + dir + "/cube.mesh";
     std::string log;
     const int rc = test::run_command("bash -o pipefail -c '" + cmd + "'", &log);
     INFO(log);
@@ -632,13 +634,16 @@ TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free
     };
     CHECK(count("steps") > 0);
     CHECK((count("free_steps") > 0) == !free.empty());
-    const bool deformed_angles = free.find("--deformed-angles") != std::string::npos;
     CHECK((edit.find("\"target_angles\": \"deformed\"") != std::string::npos) == deformed_angles);
     CHECK((edit.find("\"target_angles\": \"source\"") != std::string::npos) == !deformed_angles);
     const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
     CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
     const auto used = format::labels_for_boundary(format::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
-    CHECK(apps::normal_deviation(cube.V, cube.T, used).max_deg < 1.0);
+    const double deviation = apps::normal_deviation(cube.V, cube.T, used).max_deg;
+    CHECK(deviation < 1.0);
+    const std::string rec = test::slurp(dir + "/rec.json");
+    CHECK((rec.find("\"applied\": true") != std::string::npos) == deformed_angles);
+    if (deformed_angles) CHECK(deviation < 1e-9);  // snapped: every patch's coordinate is one number
   }
 }
 

@@ -177,12 +177,12 @@ TEST_CASE("reconstruct: too few fixed vertices is an input error") {
   CHECK_THROWS_AS((void)rec::reconstruct(f), InvalidInput);
 }
 
-TEST_CASE("reconstruct: boundary axis rows flatten the labelled faces of a noisy box") {
-  const TetMesh m = test::cube_mesh(5, 0.3, 9);
+// A jittered box's field with 1 deg of angle noise and each boundary face labelled by the
+// nearest axis of its normal.
+format::AngleField labelled_noisy_box(const TetMesh& m) {
   format::AngleField f = field_of(m);
   add_noise(f, 1.0, 5);
-  std::vector<std::pair<int, int>> owner;
-  const TriIndices F = boundary_faces(m.T, &owner);
+  const TriIndices F = boundary_faces(m.T, nullptr);
   for (int i = 0; i < F.rows(); ++i) {
     const Eigen::Vector3d a = m.V.row(F(i, 0)), b = m.V.row(F(i, 1)), c = m.V.row(F(i, 2));
     const Eigen::Vector3d n = (b - a).cross(c - a);
@@ -190,16 +190,24 @@ TEST_CASE("reconstruct: boundary axis rows flatten the labelled faces of a noisy
     n.cwiseAbs().maxCoeff(&axis);
     f.face_labels.push_back({F(i, 0), F(i, 2), F(i, 1), 2 * axis + (n[axis] < 0 ? 1 : 0)});  // any vertex order
   }
-  // Flatness: spread of the labelled coordinate over each face, relative to the diagonal.
-  auto flatness = [&](const Positions& v) {
-    double worst = 0;
-    for (const auto& l : f.face_labels) {
-      const int a = l.label / 2;
-      const double lo = std::min({v(l.a, a), v(l.b, a), v(l.c, a)}), hi = std::max({v(l.a, a), v(l.b, a), v(l.c, a)});
-      worst = std::max(worst, (hi - lo) / diagonal(v));
-    }
-    return worst;
-  };
+  return f;
+}
+
+// Spread of the labelled coordinate over each labelled face, relative to the diagonal.
+double flatness(const format::AngleField& f, const Positions& v) {
+  double worst = 0;
+  for (const auto& l : f.face_labels) {
+    const int a = l.label / 2;
+    const double lo = std::min({v(l.a, a), v(l.b, a), v(l.c, a)}), hi = std::max({v(l.a, a), v(l.b, a), v(l.c, a)});
+    worst = std::max(worst, (hi - lo) / diagonal(v));
+  }
+  return worst;
+}
+
+TEST_CASE("reconstruct: boundary axis rows flatten the labelled faces of a noisy box") {
+  const TetMesh m = test::cube_mesh(5, 0.3, 9);
+  const format::AngleField f = labelled_noisy_box(m);
+  const auto flatness = [&](const Positions& v) { return ::flatness(f, v); };
   rec::Options off;
   off.use_axis_rows = false;
   const rec::Result plain = rec::reconstruct(f, off);
@@ -213,6 +221,36 @@ TEST_CASE("reconstruct: boundary axis rows flatten the labelled faces of a noisy
   CHECK(aligned.report.n_inverted == 0);
   // Closer to the box than without the rows (placed by scale and translation only).
   CHECK(aligned.report.source_rms < plain.report.source_rms);
+}
+
+TEST_CASE("reconstruct: snap_patches puts every labelled face on its plane, and is not kept where it inverts") {
+  const TetMesh m = test::cube_mesh(5, 0.3, 9);
+  format::AngleField f = labelled_noisy_box(m);
+  const rec::Result plain = rec::reconstruct(f);
+  rec::Options snap;
+  snap.snap_patches = true;
+  const rec::Result snapped = rec::reconstruct(f, snap);
+  CHECK(plain.report.n_inverted_snapped == -1);  // not asked: not tried
+  CHECK(flatness(f, plain.V) > 1e-4);
+  REQUIRE(snapped.report.snapped);
+  CHECK(flatness(f, snapped.V) == 0.0);  // each patch's coordinate is one number: its normals lie on the axis
+  CHECK(snapped.report.n_inverted == 0);
+  CHECK(snapped.report.n_inverted_unsnapped == 0);
+  CHECK(snapped.report.snap_move > 0);
+  CHECK(snapped.report.snap_move < 2e-2);  // the rows had nearly aligned it already (measured 8.4e-3)
+  // The rest is solved again, not left: the snapped result still realizes the field's angles.
+  CHECK(snapped.report.max_angle_error_deg < plain.report.max_angle_error_deg + 1.0);
+
+  // Labels no polycube has: the +Y side labelled Z joins the top and the bottom into one plane,
+  // which flattens the box. That snap inverts tets, so the unsnapped result is kept.
+  for (auto& l : f.face_labels)
+    if (l.label == 2) l.label = 4;
+  const rec::Result unlabelled = rec::reconstruct(f);
+  const rec::Result refused = rec::reconstruct(f, snap);
+  CHECK_FALSE(refused.report.snapped);
+  CHECK(refused.report.n_inverted_snapped > refused.report.n_inverted_unsnapped);
+  CHECK(refused.V == unlabelled.V);
+  CHECK(refused.report.n_inverted == unlabelled.report.n_inverted);
 }
 
 TEST_CASE("reconstruct: isolated vertices and bad options are handled") {

@@ -39,6 +39,10 @@ void report(const rec::Report& r, cli::Stats& st) {
   if (r.n_untangle_moved || r.untangle_incomplete)
     cli::note("--untangle: {} inverted tets before, {} after; {} vertices moved{}", r.n_inverted_before_untangle, r.n_inverted,
               r.n_untangle_moved, r.untangle_incomplete ? " (the repair did not end: tangles are left)" : "");
+  if (r.n_inverted_snapped >= 0)
+    cli::note("--snap-patches: {} (largest move {:.2e} of the diagonal; {} inverted tets before, {} snapped)",
+              r.snapped ? "every patch on its plane" : "NOT applied: it inverts more tets, the unsnapped result is written",
+              r.snap_move, r.n_inverted_unsnapped, r.n_inverted_snapped);
   if (r.n_inverted) cli::warn("{} reconstructed tets are inverted", r.n_inverted);
   using V = cli::Stats::Value;
   auto count = [](int v) { return V{static_cast<long long>(v)}; };
@@ -48,7 +52,9 @@ void report(const rec::Report& r, cli::Stats& st) {
       {"axis_rows", count(r.n_axis_rows)}, {"clamped", count(r.n_clamped)},
       {"angle_layouts", count(r.n_angle_layouts)}, {"isolated_vertices", count(r.n_isolated_vertices)},
       {"tets.inverted", count(r.n_inverted)}, {"untangle.inverted_before", count(r.n_inverted_before_untangle)},
-      {"untangle.moved_vertices", count(r.n_untangle_moved)}, {"untangle.incomplete", r.untangle_incomplete}, {"tets.degenerate", count(r.n_degenerate)},
+      {"untangle.moved_vertices", count(r.n_untangle_moved)}, {"untangle.incomplete", r.untangle_incomplete},
+      {"snap.applied", V{r.snapped}}, {"snap.inverted_before", count(r.n_inverted_unsnapped)},
+      {"snap.inverted_snapped", count(r.n_inverted_snapped)}, {"snap.max_move_relative", V{r.snap_move}}, {"tets.degenerate", count(r.n_degenerate)},
       {"angle_error_deg.max", V{r.max_angle_error_deg}}, {"angle_error_deg.rms", V{r.rms_angle_error_deg}},
       {"source.rms", V{r.source_rms}}, {"source.diagonal", V{r.source_diagonal}}, {"seconds.topology", V{s.topology}},
       {"seconds.local", V{s.local}}, {"seconds.relations", V{s.relations}}, {"seconds.factor", V{s.factor}},
@@ -173,6 +179,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-similarity", no_similarity, "ignore the field's similarity record (simt): place by the source positions");
   app.add_flag("--untangle", opt.untangle, "when tets come out inverted (a field that did not flatten), untangle them locally: "
                "the vertices around them move, the rest (and FIXV) stay");
+  app.add_flag("--snap-patches", opt.snap_patches, "polycube fields: hold every patch on one plane normal to its axis "
+               "(the axis rows as hard constraints) and solve the rest again; kept when it inverts no more tets");
   app.add_option("--also", also, "write the same mesh to these files too (e.g. a .glb beside a .vtk)");
   app.add_option("--compare", compare, "a mesh with the same tets: report the aligned distance and the maps' condition numbers");
   app.add_option("--table", table, "append a TSV row (quality, --compare figures, time) to this file");
@@ -190,6 +198,10 @@ int main(int argc, char** argv) {
     opt.use_similarity = !no_similarity;
     const dihedra::format::AngleField field = dihedra::format::read_angle_field(in);
     const rec::Result result = rec::reconstruct(field, opt);
+    if (opt.snap_patches && result.report.n_inverted_snapped < 0)
+      cli::warn("--snap-patches: nothing snapped ({})", field.face_labels.empty() ? "the field has no polycube labels (PLAB)"
+                : !field.fixed_vertices.empty() && opt.use_fixed_vertices ? "fixed vertices (FIXV) hold the boundary"
+                : opt.method == rec::Method::greedy ? "greedy reconstruction has no linear system" : "the planes do not pin the mesh");
     cli::Stats st;
     report(result.report, st);
     const dihedra::TetMesh mesh{result.V, field.tets, {}, {}};

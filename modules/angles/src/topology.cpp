@@ -6,6 +6,7 @@
 #include <dihedra/angles/topology.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
+#include <dihedra/core/union_find.hpp>
 
 #include <algorithm>
 #include <numeric>
@@ -40,24 +41,6 @@ void bucket_sort(int n_buckets, Index n_items, KeyOf key_of, Less less, std::vec
   for (int b = 0; b < n_buckets; ++b)
     std::sort(items.begin() + offsets[static_cast<size_t>(b)], items.begin() + offsets[static_cast<size_t>(b) + 1], less);
 }
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(static_cast<size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[static_cast<size_t>(x)] != x) x = parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
-  }
-  int count_roots() {
-    int n = 0;
-    for (int i = 0; i < static_cast<int>(parent.size()); ++i) n += find(i) == i;
-    return n;
-  }
-};
 
 /// Problems of one kind: the first few examples are spelled out, the rest counted.
 class ProblemList {

@@ -206,6 +206,28 @@ void untangle_result(const format::AngleField& field, Positions& V, Report& rep)
   rep.untangle_incomplete = !r.repaired;
 }
 
+// Options::snap_patches, on the placed result (the snap is invariant to translation and scale,
+// and placement does not rotate a polycube): kept when it inverts no more tets.
+void snap_result(const std::vector<SparseMatrix>& normal, const std::vector<LabelledFace>& labels, const Compact& c,
+                 const TetIndices& T, Positions& V, Report& rep) {
+  Coordinates x(static_cast<Eigen::Index>(c.original.size()), 3);
+  for (Eigen::Index i = 0; i < x.rows(); ++i) x.row(i) = V.row(c.original[static_cast<std::size_t>(i)]);
+  const double diagonal = (x.colwise().maxCoeff() - x.colwise().minCoeff()).norm();
+  double move = 0;
+  try {
+    move = snap_to_planes(normal, labels, x);
+  } catch (const SolverError&) {
+    return;  // the held planes do not pin the rest: keep the unsnapped result (snapped stays false)
+  }
+  Positions snapped = V;
+  for (Eigen::Index i = 0; i < x.rows(); ++i) snapped.row(c.original[static_cast<std::size_t>(i)]) = x.row(i);
+  rep.n_inverted_unsnapped = angles::tet_quality(V, T).n_inverted;
+  rep.n_inverted_snapped = angles::tet_quality(snapped, T).n_inverted;
+  rep.snap_move = diagonal > 0 ? move / diagonal : 0;
+  rep.snapped = snapped.allFinite() && rep.n_inverted_snapped <= rep.n_inverted_unsnapped;
+  if (rep.snapped) V = std::move(snapped);
+}
+
 } // namespace
 
 Result reconstruct(const format::AngleField& field, const Options& options) {
@@ -297,6 +319,7 @@ Result reconstruct(const format::AngleField& field, const Options& options) {
   if (!res.V.allFinite()) throw SolverError("reconstruct: the reconstructed positions are not finite");
   rep.n_inverted_before_untangle = angles::tet_quality(res.V, field.tets).n_inverted;
   if (options.untangle) untangle_result(field, res.V, rep);
+  if (options.snap_patches && axis && !use_fixed && n > 0) snap_result(normal, labels, c, field.tets, res.V, rep);
   const angles::TetQuality q = angles::tet_quality(res.V, field.tets);
   rep.n_inverted = q.n_inverted;
   rep.n_degenerate = q.n_degenerate;

@@ -31,6 +31,11 @@ struct Options {
   /// left inconsistent), mend them locally: flatten::repair_tangles with the result as its own
   /// reference (the tets around the tangles freed, the rest pinned, FIXV vertices kept).
   bool untangle = false;
+  /// Polycube fields (PLAB, spectral mode): the axis rows of Sec. 5.1 as hard constraints after
+  /// the solve. Each patch goes to one plane normal to its axis (its mean height), the other
+  /// coordinates are solved again with those held, and the result is kept when it inverts no
+  /// more tets than before (Report::snapped). The boundary normals then lie on their axes.
+  bool snap_patches = false;
 };
 
 /// Wall-clock seconds per phase. `factor` is CHOLMOD's analysis and factorization (the whole
@@ -55,6 +60,10 @@ struct Report {
   int n_inverted_before_untangle = 0;  ///< with Options::untangle: inverted tets before the repair
   int n_untangle_moved = 0;     ///< with Options::untangle: vertices the repair moved
   bool untangle_incomplete = false;  ///< with Options::untangle: tangles were left (the repair did not end)
+  bool snapped = false;         ///< with Options::snap_patches: the snapped positions were kept
+  int n_inverted_unsnapped = -1;  ///< with Options::snap_patches: inverted tets before the snap (-1: not tried)
+  int n_inverted_snapped = -1;  ///< with Options::snap_patches: inverted tets of the snapped positions (-1: not tried)
+  double snap_move = 0;         ///< with Options::snap_patches: largest vertex move, over the bounding-box diagonal
   int n_degenerate = 0;         ///< output tets with near-zero volume (dihedral.hpp tet_quality)
   double max_angle_error_deg = 0;  ///< max |theta_field - theta_output| over all angles, degrees
   double rms_angle_error_deg = 0;  ///< rms of the same differences, degrees
