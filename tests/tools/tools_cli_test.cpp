@@ -62,6 +62,25 @@ TEST_CASE("tools: stages compose through pipes") {
   CHECK(dihedra::test::contains(out, "max constraint violation"));
 }
 
+TEST_CASE("tools: angles-flatten --time-limit stops a run: exit 3, nothing written, or the iterate with --best-effort") {
+  const std::string dir = dihedra::test::temp_dir();
+  const std::string jittered = dir + "/j.daf";
+  REQUIRE(run_command(tool("angles-edit") + " -q jitter --degrees 3 --seed 2 " + sphere_field() + " -o " + jittered) == 0);
+  std::string log;
+  // A budget that the set-up alone exceeds: the first iterate is where it stops (L-BFGS: in angle
+  // space the jittered angles are that iterate; in positions space it would be feasible already).
+  CHECK(run_command(tool("angles-flatten") + " --solver lbfgs " + jittered + " --time-limit 1e-9 -o " + dir + "/none.daf", &log) == 3);
+  CHECK(dihedra::test::contains(log, "stopped by --time-limit 1e-09 s"));
+  CHECK(dihedra::test::contains(log, "nothing written"));
+  CHECK_FALSE(fs::exists(dir + "/none.daf"));
+  CHECK(run_command(tool("angles-flatten") + " -q --solver lbfgs " + jittered + " --time-limit 1e-9 --best-effort --stats " + dir +
+                        "/s.json -o " + dir + "/best.daf", &log) == 3);
+  CHECK(dihedra::format::read_angle_field(dir + "/best.daf").angles.allFinite());
+  CHECK(dihedra::test::contains(slurp(dir + "/s.json"), "\"time_limit_reached\": true"));
+  // A budget it does not need changes nothing.
+  CHECK(run_command(tool("angles-flatten") + " -q " + jittered + " --time-limit 600 -o " + dir + "/full.daf", &log) == 0);
+}
+
 TEST_CASE("tools: malformed input exits 2 naming the file and leaves no output") {
   const std::string dir = dihedra::test::temp_dir();
   spit(dir + "/bad.mesh", "MeshVersionFormatted 1\nDimension 3\nVertices\n2\n0 0 zero 0\n");

@@ -354,6 +354,7 @@ std::vector<Row> make_table(const Fixture& f) {
       {"angles-flatten", flatten + " -q " + f.daf + " --theta-b nan -o {OUT}", "--theta-b"},
       {"angles-flatten", flatten + " -q " + f.daf + " --max-iter -5 -o {OUT}", "--max-iter"},
       {"angles-flatten", flatten + " -q " + f.daf + " --max-angle 80 -o {OUT}", "--max-angle"},
+      {"angles-flatten", flatten + " -q " + f.daf + " --time-limit -1 -o {OUT}", "--time-limit"},
       {"angles-edit", edit + " -q optimize " + f.daf + " --theta-b 0.9 -o {OUT}", "--theta-b"},
       {"angles-edit", edit + " -q optimize " + f.daf + " --max-angle 200 -o {OUT}", "--max-angle"},
       {"angles2mesh", to_mesh + " -q " + f.daf + " --method exact -o {OUT}", "--method"},

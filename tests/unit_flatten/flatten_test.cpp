@@ -14,7 +14,10 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <limits>
+#include <thread>
 #include <string>
 
 #include <numbers>
@@ -252,6 +255,36 @@ TEST_CASE("flatten: every accepted iteration is recorded") {
   CHECK(r.history.front().iteration == 0);
 }
 
+TEST_CASE("flatten: a time limit stops the run at the iterate it has reached") {
+  for (const Solver solver : {Solver::gauss_newton, Solver::lbfgs}) {
+    CAPTURE(solver_name(solver));
+    const auto input = noisy_ball(3, 3.0, true);
+    auto full = input;
+    const auto unlimited = flatten::flatten(full, options_for(solver));
+    REQUIRE(unlimited.converged);
+    REQUIRE(unlimited.iterations > 3);
+    CHECK_FALSE(unlimited.time_limit_reached);
+    // Each recorded iterate made slow (a 100 ms pause after it), the budget ending halfway
+    // through the unlimited run's records, 50 ms after the middle one: the run stops at the next.
+    auto field = input;
+    flatten::Options o = options_for(solver);
+    o.on_progress = [](const flatten::Progress&) { std::this_thread::sleep_for(std::chrono::milliseconds(100)); };
+    const std::size_t middle = unlimited.history.size() / 2;
+    o.max_seconds = unlimited.history[middle].seconds + 0.1 * static_cast<double>(middle) + 0.05;
+    const auto r = flatten::flatten(field, o);
+    CHECK(r.time_limit_reached);
+    CHECK(r.converged == (max_violation(r) < o.tolerance));  // feasible already, or not: as the iterate is
+    CHECK(r.history.size() < unlimited.history.size());
+    CHECK(r.seconds < o.max_seconds + 1.0);
+    CHECK(std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) { return n.find("time limit") != std::string::npos; }));
+    // The angles returned are the last recorded iterate's (not a phase's stale copy).
+    REQUIRE_FALSE(r.history.empty());
+    CHECK(max_violation(r) == doctest::Approx(r.history.back().max_violation).epsilon(1e-9));
+    CHECK(field.angles.allFinite());
+    CHECK(field.angles != full.angles);
+  }
+}
+
 TEST_CASE("flatten: runs are deterministic") {
   for (const Solver solver : {Solver::gauss_newton, Solver::lbfgs}) {
     auto a = noisy_ball(2, 2.0, true), b = a;
@@ -455,6 +488,11 @@ TEST_CASE("flatten: options are checked") {
   o = {};
   o.alpha = -1;
   CHECK_THROWS_AS((void)flatten::flatten(field, o), InvalidInput);
+  for (const double bad : {-1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    o = {};
+    o.max_seconds = bad;
+    CHECK_THROWS_AS((void)flatten::flatten(field, o), InvalidInput);
+  }
   o = {};
   o.space = flatten::Space::positions;
   field.positions.reset();

@@ -34,6 +34,8 @@ void write_stats(const std::string& path, const fl::Report& r, const fl::Options
   s.set("stage", "angles-flatten");
   s.set("solver", r.solver);
   s.set("converged", V{r.converged});
+  s.set("time_limit_reached", V{r.time_limit_reached});
+  s.set("options.time_limit", V{o.max_seconds});
   s.set("phases", r.phases);
   s.set("notes", r.notes);
   s.set("iterations", r.iterations);
@@ -82,6 +84,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-pin", [&](std::int64_t) { opt.pin_fixed_vertices = false; },
                "in positions space, let the fixed vertices (FIXV) move like the others (by default they stay where the start "
                "has them, and the corners and boundary edge sums they fix drop out)");
+  app.add_option("--time-limit", opt.max_seconds, "stop after this many seconds of wall-clock time, unconverged (0: no limit); "
+                 "with --best-effort the iterate reached is written")->capture_default_str()->check(cli::Finite & CLI::NonNegativeNumber);
   app.add_flag("--best-effort", best_effort, "write the best solution (with a warning) even if the tolerance is not met");
   app.add_option("--log", log_path, "write the convergence history (Figure 1) as CSV");
   app.add_option("--stats", stats_path, "write a JSON summary");
@@ -104,6 +108,7 @@ int main(int argc, char** argv) {
     if (!rep.converged) {
       for (const auto& w : rep.worst)
         cli::warn("still violated: {} {} by {:.3e}", dihedra::angles::family_name(w.family), w.where, w.violation);
+      if (rep.time_limit_reached) cli::warn("stopped by --time-limit {:g} s", opt.max_seconds);
       cli::warn("max violation {:.3e} is above the tolerance {:.1e}{}", worst, opt.tolerance,
                 best_effort ? "; writing the best solution (--best-effort)" : "; nothing written (see --best-effort)");
       if (!best_effort) return cli::not_converged;

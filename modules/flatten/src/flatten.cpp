@@ -75,6 +75,12 @@ constexpr double kContinuationDecrease = 1e-2;
 constexpr int kMaxIdlePhases = 3;
 
 /// Progress bookkeeping shared by both solvers.
+/// Thrown by Recorder::record past Options::max_seconds, with the iterate it was given (the
+/// solvers' own copies of theta are only brought up to date at the end of a phase).
+struct TimeLimitReached {
+  DihedralAngles theta;
+};
+
 struct Recorder {
   Recorder(const Options& o, const DihedralAngles& in) : options(o), input(in) {}
   const Options& options;
@@ -96,6 +102,7 @@ struct Recorder {
     p.max_violation = detail::max_violation(v);
     history.push_back(p);
     if (options.on_progress) options.on_progress(p);
+    if (options.max_seconds > 0 && p.seconds > options.max_seconds) throw TimeLimitReached{theta};
   }
 };
 
@@ -452,23 +459,8 @@ Outcome run_gauss_newton(Problem& problem, detail::ReducedSpace& space, Dihedral
   return out;
 }
 
-} // namespace
-
-Report flatten(format::AngleField& field, const Options& o) {
-  if (!(o.tolerance > 0)) throw InvalidInput(fmt::format("flatten: the tolerance must be positive (got {})", o.tolerance));
-  if (o.max_phases < 1) throw InvalidInput("flatten: at least one phase is needed");
-  if (o.lbfgs_memory < 1) throw InvalidInput("flatten: the L-BFGS memory must be at least 1");
-  const DihedralAngles input = field.angles;
-  Recorder rec(o, input);  // times the whole call, set-up included
-  Problem problem(field, o.theta_bound, o.max_angle, o.alpha);
-  Report report;
-  report.theta_bound = problem.theta_bound();
-  report.max_angle = std::numbers::pi - problem.prescriptions().upper_margin();
-  report.notes.push_back(fmt::format("set-up (topology, constraints): {:.2f} s", rec.seconds()));
-  // The angle-space energy is defined for angles in (0, pi) only (corner cosines divide by sines):
-  // a field may hold angles of exactly 0 or pi (flat tets), so the iterations start just inside.
-  constexpr double kInside = 1e-6;
-  DihedralAngles theta = input.cwiseMax(kInside).cwiseMin(std::numbers::pi - kInside);
+/// The solvers in turn (Options::solver, the spaces of Gauss-Newton, L-BFGS to finish).
+Outcome solve(Problem& problem, DihedralAngles& theta, const Options& o, Recorder& rec, Report& report) {
   Outcome outcome;
   if (o.solver == Solver::lbfgs) {
     report.solver = "lbfgs";
@@ -529,6 +521,39 @@ Report flatten(format::AngleField& field, const Options& o) {
         }
       }
     }
+  }
+  return outcome;
+}
+
+} // namespace
+
+Report flatten(format::AngleField& field, const Options& o) {
+  if (!(o.tolerance > 0)) throw InvalidInput(fmt::format("flatten: the tolerance must be positive (got {})", o.tolerance));
+  if (o.max_phases < 1) throw InvalidInput("flatten: at least one phase is needed");
+  if (!(o.max_seconds >= 0) || !std::isfinite(o.max_seconds))
+    throw InvalidInput(fmt::format("flatten: the time limit must be finite and >= 0 seconds (got {})", o.max_seconds));
+  if (o.lbfgs_memory < 1) throw InvalidInput("flatten: the L-BFGS memory must be at least 1");
+  const DihedralAngles input = field.angles;
+  Recorder rec(o, input);  // times the whole call, set-up included
+  Problem problem(field, o.theta_bound, o.max_angle, o.alpha);
+  Report report;
+  report.theta_bound = problem.theta_bound();
+  report.max_angle = std::numbers::pi - problem.prescriptions().upper_margin();
+  report.notes.push_back(fmt::format("set-up (topology, constraints): {:.2f} s", rec.seconds()));
+  // The angle-space energy is defined for angles in (0, pi) only (corner cosines divide by sines):
+  // a field may hold angles of exactly 0 or pi (flat tets), so the iterations start just inside.
+  constexpr double kInside = 1e-6;
+  DihedralAngles theta = input.cwiseMax(kInside).cwiseMin(std::numbers::pi - kInside);
+  Outcome outcome;
+  try {
+    outcome = solve(problem, theta, o, rec, report);
+  } catch (TimeLimitReached& stop) {
+    theta = std::move(stop.theta);
+    outcome.phases = rec.history.back().phase;
+    outcome.converged = detail::max_violation(angles::violations(problem.constraints(), theta)) < o.tolerance;
+    report.time_limit_reached = true;
+    if (report.solver.empty()) report.solver = solver_name(o.solver);  // stopped within its first phase
+    report.notes.push_back(fmt::format("stopped by the time limit ({:g} s) after {} iterations", o.max_seconds, rec.total_iterations));
   }
   report.converged = outcome.converged;
   report.phases = outcome.phases;

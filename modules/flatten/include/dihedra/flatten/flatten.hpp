@@ -87,6 +87,10 @@ struct Options {
   /// hook's positions are an immersion, then Gauss-Newton continues in positions space.
   std::function<std::optional<Positions>(const format::AngleField&)> immersion;
   int immersion_attempts = 10;  ///< hook calls at most: after 0, 10, 30, 70, ... L-BFGS iterations (5110 in all)
+  /// Wall-clock budget in seconds (0: none). The first iteration that ends past it stops the run
+  /// where it stands: the angles of that iterate are returned, unconverged, with
+  /// Report::time_limit_reached (batch jobs over many meshes, where one must not hold up the rest).
+  double max_seconds = 0;
   /// Called after every iteration (also recorded in Report::history).
   std::function<void(const Progress&)> on_progress;
 };
@@ -101,6 +105,7 @@ struct Offender {
 /// Outcome, always returned (non-convergence is not an exception).
 struct Report {
   bool converged = false;
+  bool time_limit_reached = false;  ///< Options::max_seconds stopped the run
   std::string solver;            ///< "lbfgs", "gauss-newton/positions", "gauss-newton/lengths"
   int phases = 0;
   int iterations = 0;            ///< over all phases
