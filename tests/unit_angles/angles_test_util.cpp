@@ -91,10 +91,7 @@ Prescriptions sample_prescriptions(const Topology& topology, const DihedralAngle
   for (int e = 0; e < topology.n_edges(); e += 7) {
     const bool boundary = topology.edge_on_boundary[static_cast<size_t>(e)];
     if ((boundary ? n_boundary : n_interior) >= 10) continue;
-    double sum = 0;
-    for (int w = topology.wheel_offsets[static_cast<size_t>(e)]; w < topology.wheel_offsets[static_cast<size_t>(e) + 1]; ++w)
-      sum += theta(topology.wheel[static_cast<size_t>(w)].tet, topology.wheel[static_cast<size_t>(w)].column);
-    p.edge_sums.emplace_back(e, sum + offset);
+    p.edge_sums.emplace_back(e, wheel_angle_sum(theta, topology, e) + offset);
     ++(boundary ? n_boundary : n_interior);
   }
   for (size_t k = 0; k < topology.boundary_faces.size() && p.corners.size() < 30; k += 5) {

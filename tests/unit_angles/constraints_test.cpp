@@ -29,14 +29,6 @@ struct Fixture {
       : mesh(std::move(m)), topo(build_topology(mesh.T, static_cast<int>(mesh.V.rows()))), theta(dihedral_angles(mesh.V, mesh.T)) {}
 };
 
-/// Angle sum around edge e.
-double wheel_sum(const Topology& topo, const DihedralAngles& theta, int e) {
-  double sum = 0;
-  for (int w = topo.wheel_offsets[static_cast<size_t>(e)]; w < topo.wheel_offsets[static_cast<size_t>(e) + 1]; ++w)
-    sum += theta(topo.wheel[static_cast<size_t>(w)].tet, topo.wheel[static_cast<size_t>(w)].column);
-  return sum;
-}
-
 /// The real corner cosine at global vertex a of triangle (a, b, c).
 double real_corner_cosine(const Positions& V, int a, int b, int c) {
   const Eigen::Vector3d e1 = (V.row(b) - V.row(a)).transpose(), e2 = (V.row(c) - V.row(a)).transpose();
@@ -131,7 +123,7 @@ TEST_CASE("constraints: row layout and residual values") {
     if (it == p.edge_sums.end() && fx.topo.edge_on_boundary[static_cast<size_t>(e)]) continue;
     const double expected = it != p.edge_sums.end() ? -0.1 : 0.0;
     CHECK(c[row] == doctest::Approx(expected).epsilon(1e-12).scale(1));
-    if (it == p.edge_sums.end()) CHECK(std::abs(wheel_sum(fx.topo, fx.theta, e) - 2 * std::numbers::pi) < 1e-13);
+    if (it == p.edge_sums.end()) CHECK(std::abs(wheel_angle_sum(fx.theta, fx.topo, e) - 2 * std::numbers::pi) < 1e-13);
     ++row;
   }
   CHECK(row == edge0 + n_edge_rows);
@@ -166,7 +158,7 @@ TEST_CASE("constraints: violations report max and count per family") {
   double worst_edge = 0;
   for (int e = 0; e < fx.topo.n_edges(); ++e)
     if (!fx.topo.edge_on_boundary[static_cast<size_t>(e)])
-      worst_edge = std::max(worst_edge, std::abs(wheel_sum(fx.topo, ones, e) - 2 * std::numbers::pi));
+      worst_edge = std::max(worst_edge, std::abs(wheel_angle_sum(ones, fx.topo, e) - 2 * std::numbers::pi));
   CHECK(v.max[static_cast<size_t>(Family::edge)] == doctest::Approx(worst_edge).epsilon(1e-14));
   CHECK(v.max[static_cast<size_t>(Family::bounds)] == 0);
   CHECK(v.max[static_cast<size_t>(Family::facet)] == doctest::Approx(0).scale(1e-14));  // all tets alike

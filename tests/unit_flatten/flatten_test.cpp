@@ -201,9 +201,7 @@ TEST_CASE("flatten: positions space starts from the hook's gluing when it meets 
   const DihedralAngles bent_angles = test::field_of(bent).angles;
   const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
   const auto wheel_sum = [&topo](const DihedralAngles& theta, std::size_t e) {
-    double sum = 0;
-    for (int k = topo.wheel_offsets[e]; k < topo.wheel_offsets[e + 1]; ++k) sum += theta(topo.wheel[k].tet, topo.wheel[k].column);
-    return sum;
+    return angles::wheel_angle_sum(theta, topo, static_cast<int>(e));
   };
   double vpos_penalty = 0;  // E at VPOS: the squared edge-sum residuals (f is 0 there)
   for (std::size_t e = 0; e < topo.edges.size(); ++e) {
@@ -407,16 +405,12 @@ TEST_CASE("flatten: a prescribed boundary edge sum is met in positions space") {
   // Bend one boundary edge a little: its wheel must sum to 0.95 pi instead of pi.
   int edge = 0;
   while (!topo.edge_on_boundary[edge] || topo.wheel_offsets[edge + 1] - topo.wheel_offsets[edge] < 2) ++edge;
-  double sum = 0;
-  for (int k = topo.wheel_offsets[edge]; k < topo.wheel_offsets[edge + 1]; ++k)
-    sum += field.angles(topo.wheel[k].tet, topo.wheel[k].column);
+  const double sum = angles::wheel_angle_sum(field.angles, topo, edge);
   field.edge_sums.push_back({topo.edges[edge][0], topo.edges[edge][1], sum - 0.05});
   const auto r = flatten::flatten(field);
   CHECK(r.solver == "gauss-newton/positions");
   CHECK(r.converged);
-  double out = 0;
-  for (int k = topo.wheel_offsets[edge]; k < topo.wheel_offsets[edge + 1]; ++k)
-    out += field.angles(topo.wheel[k].tet, topo.wheel[k].column);
+  const double out = angles::wheel_angle_sum(field.angles, topo, edge);
   CHECK(out == doctest::Approx(sum - 0.05).epsilon(1e-6));
 }
 

@@ -86,8 +86,7 @@ int turn_conflicts(const DihedralAngles& A, const angles::Topology& topo, const 
   for (const auto& e : sums) {
     const int id = topo.find_edge(e.a, e.b);
     if (id < 0 || !topo.edge_on_boundary[id] || std::abs(e.value - kPi) < 1e-9) continue;
-    double sum = 0;
-    for (int w = topo.wheel_offsets[id]; w < topo.wheel_offsets[id + 1]; ++w) sum += A(topo.wheel[w].tet, topo.wheel[w].column);
+    const double sum = angles::wheel_angle_sum(A, topo, id);
     conflicts += e.value < kPi ? sum > kPi + kMargin : sum < kPi - kMargin;
   }
   return conflicts;

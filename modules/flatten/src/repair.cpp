@@ -40,10 +40,7 @@ public:
   template <class Angle>
   bool edge_clear(int e, const Angle& angle) const {
     double sum = 0;
-    for (int k = topo_.wheel_offsets[static_cast<std::size_t>(e)]; k < topo_.wheel_offsets[static_cast<std::size_t>(e) + 1]; ++k) {
-      const angles::WheelEntry& w = topo_.wheel[static_cast<std::size_t>(k)];
-      sum += angle(w.tet, w.column);
-    }
+    for (const angles::WheelEntry& w : topo_.wheel_of(e)) sum += angle(w.tet, w.column);
     return wound_once(sum, !topo_.edge_on_boundary[static_cast<std::size_t>(e)]);
   }
   /// The tets to repair: those not clear, and every tet around an edge not wound once (the

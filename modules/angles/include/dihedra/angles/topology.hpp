@@ -4,6 +4,7 @@
 #include <dihedra/core/tet_mesh.hpp>
 
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -62,11 +63,24 @@ struct Topology {
   TopologyReport report;
 
   int n_edges() const { return static_cast<int>(edges.size()); }
+  /// The wheel of edge e (see wheel_offsets).
+  std::span<const WheelEntry> wheel_of(int e) const {
+    const auto begin = wheel.begin() + wheel_offsets[static_cast<std::size_t>(e)];
+    return {begin, wheel.begin() + wheel_offsets[static_cast<std::size_t>(e) + 1]};
+  }
   /// Edge id of (a, b) in either order, or -1 (binary search).
   int find_edge(int a, int b) const;
   /// Local index (0..3) of global vertex v in tet t, or -1.
   int local_vertex(int t, int v) const;
 };
+
+/// Sum of the angles theta (#T x 6) around edge e: the edge constraint's left-hand side (2 pi
+/// on an interior edge of an immersion, the prescribed sum of a boundary edge).
+inline double wheel_angle_sum(const DihedralAngles& theta, const Topology& topo, int e) {
+  double sum = 0;
+  for (const WheelEntry& w : topo.wheel_of(e)) sum += theta(w.tet, w.column);
+  return sum;
+}
 
 /// Build the topology. @throw dihedra::InvalidInput when a tet repeats a vertex, an id is out
 /// of range, or a face is shared by more than two tets (named in the message). Other defects
