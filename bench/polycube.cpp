@@ -13,9 +13,10 @@
 // --deformation-steps 0 starts flattening from the source instead of the deformation;
 // --free-deformation-steps N labels a label-free deformation of the source instead (PolycubeOptions).
 // --deformed-angles flattens towards the deformed start's angles (PolycubeOptions::deformed_angles).
+// --absorb-turn-conflicts relabels where a patch boundary turns against its pair (PolycubeOptions::absorb_turn_conflicts).
 // --snap-patches holds every patch on its plane after reconstruction (reconstruct::Options::snap_patches).
 // Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--free-deformation-steps N]
-//                 [--deformed-angles] [--snap-patches]
+//                 [--deformed-angles] [--absorb-turn-conflicts] [--snap-patches]
 //                 [--no-dataset] [--no-spheres]
 //                 [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
@@ -69,6 +70,7 @@ bool g_verbose = false;    ///< --verbose: flatten's progress on stderr, every 1
 double g_smoothing = -1;   ///< --smoothing W: weight of the automatic labels' smoothing (default: PolycubeOptions')
 int g_deformation_steps = -1;  ///< --deformation-steps N: the start deformation's Newton steps (0: from the source)
 bool g_deformed_angles = false;  ///< --deformed-angles: flatten towards the deformed start's angles
+bool g_absorb = false;  ///< --absorb-turn-conflicts: PolycubeOptions::absorb_turn_conflicts
 bool g_snap = false;  ///< --snap-patches: reconstruct::Options::snap_patches
 int g_free_steps = -1;         ///< --free-deformation-steps N: the label-free deformation's steps (0: labels from the source)
 
@@ -95,6 +97,7 @@ Row run(const std::string& path, long target_tets, double budget) {
   if (g_deformation_steps >= 0) po.deformation_iterations = g_deformation_steps;
   if (g_free_steps >= 0) po.free_deformation_iterations = g_free_steps;
   po.deformed_angles = g_deformed_angles;
+  po.absorb_turn_conflicts = g_absorb;
   const auto prep = dihedra::apps::prepare_polycube(field, {}, po);
   r.t_edit = since(t);
   r.genus = prep.genus;
@@ -220,6 +223,7 @@ int main(int argc, char** argv) {
       g_free_steps = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--deformed-angles")) g_deformed_angles = true;
     else if (!std::strcmp(argv[i], "--snap-patches")) g_snap = true;
+    else if (!std::strcmp(argv[i], "--absorb-turn-conflicts")) g_absorb = true;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

@@ -516,6 +516,29 @@ TEST_CASE("polycube: genus-0 CAD blocks of ../shared/data (polycube test inputs 
   }
 }
 
+TEST_CASE("polycube: absorbing turn conflicts lets cowhead_ipc_5k of ../shared/data flatten, which it does not without") {
+  const auto shared = test::shared_data();
+  if (!shared || !std::filesystem::exists(*shared + "/tet/cowhead_ipc_5k.msh")) {
+    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no tet/cowhead_ipc_5k.msh");
+    return;
+  }
+  const format::AngleField source = angles::angle_field_of(format::read_tet_mesh(*shared + "/tet/cowhead_ipc_5k.msh"));
+  apps::PolycubeOptions options;
+  options.free_deformation_iterations = options.deformation_iterations = 100;
+  options.deformed_angles = true;
+  // Without the option (measured, not run here: it costs the set-up again): 2 turn conflicts,
+  // and flattening stops at 0.49 rad with 17 inverted tets after reconstruction.
+  options.absorb_turn_conflicts = true;
+  const Outcome o = polycube(source, {}, options);
+  INFO("cowhead: tets " << o.n_tets << ", patches " << o.prep.n_patches << ", inverted " << o.inverted << ", normal deviation max "
+                        << o.deviation.max_deg << " deg, flat vs reconstructed " << o.max_angle_diff_deg << " deg");
+  CHECK(o.prep.n_turn_conflicts == 0);
+  CHECK(o.prep.n_invalid_patches == 0);
+  CHECK(o.converged);
+  CHECK(o.inverted == 0);
+  CHECK(o.deviation.max_deg < 1.0);
+}
+
 #ifdef DIHEDRA_WITH_TETGEN
 TEST_CASE("polycube: the torus of ../shared/data (genus 1) is marked, reconstructed without inverted tets") {
   const auto shared = test::shared_data();

@@ -87,6 +87,9 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   if (opt.deformed_angles)
     cli::note("polycube: target angles (DIHA): {}", r.deformed_angles ? "those of the deformed start (VPOS)"
                                                                       : "the source's (no deformation made VPOS)");
+  if (opt.absorb_turn_conflicts && r.n_absorb_passes)
+    cli::note("polycube: {} more set-up pass{} after absorbing the turn conflicts of VPOS", r.n_absorb_passes,
+              r.n_absorb_passes > 1 ? "es" : "");
   if (r.n_invalid_patches) cli::warn("polycube: {} patches cannot be axis-aligned polygons (turning number): flattening will not meet every constraint", r.n_invalid_patches);
   if (r.n_height_conflicts)
     cli::warn("polycube: {} patches have plane heights that no polycube orders (their sides order the heights in a cycle): flattening will not meet every constraint",
@@ -125,6 +128,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("edges.convex", r.n_convex_edges);
   st.set("edges.concave", r.n_concave_edges);
   st.set("edges.turn_conflicts", r.n_turn_conflicts);
+  st.set("labels.absorb_passes", r.n_absorb_passes);
   st.set("theta_b", V{r.theta_bound});
   st.set("deformation.free_steps", r.free_deformation_iterations);
   st.set("deformation.steps", r.deformation_iterations);
@@ -211,6 +215,9 @@ int main(int argc, char** argv) {
   polycube->add_flag("--deformed-angles", pc.deformed_angles,
                      "with a deformation: flatten towards the angles of the deformed start (VPOS) instead of the source's, "
                      "so that features stay aligned as the deformation left them");
+  polycube->add_flag("--absorb-turn-conflicts", pc.absorb_turn_conflicts,
+                     "automatic labels: where a patch-boundary edge turns against its pair's convexity, one of its faces joins "
+                     "the other's patch (no polycube switches convexity between two patches without a third)");
   polycube->add_flag("--cleanup", pc.cleanup_given_labels, "clean up given labels too (automatic labels always are)");
   polycube->add_option("--stats", stats_path, "write a JSON summary (labels, splits, genus, seconds)");
   auto* info = app.add_subcommand("info", "print the sections, counts, topology and constraint residuals of a field");

@@ -453,6 +453,87 @@ int cleanup(const Surface& s, const Positions& V, std::vector<int>& lab, const P
   return total;
 }
 
+// The signed bending of the surface at edge k of face f, from f to the face across: > 0 where
+// the solid is convex there (the sum of its tets' dihedral angles at the edge is pi minus it).
+double bending(const Surface& s, const std::vector<Eigen::Vector3d>& N, const Positions& V, int f, int k) {
+  const int g = s.adj[f][k];
+  const Eigen::Vector3d e = (V.row(s.F(f, (k + 1) % 3)) - V.row(s.F(f, k))).transpose();
+  return std::atan2(N[f].cross(N[g]).dot(e.normalized()), N[f].dot(N[g]));
+}
+
+// Patch-boundary edges that turn against their pair's convexity: a run of the common boundary
+// of two patches that is concave where the pair is convex, or the reverse, by more than 0.25 rad
+// (the margin of detail::turn_conflicts). No polycube switches convexity along the line of two
+// patches without a third patch there, so flattening cannot meet those edge sums (horse_libigl:
+// where it stopped, at 0.15 rad, were the two such edges). As (face, k), each edge once.
+constexpr double kConflictMargin = 0.25;  // rad, as detail::turn_conflicts
+std::vector<std::pair<int, int>> conflicting_edges(const Surface& s, const std::vector<Eigen::Vector3d>& unit_normals,
+                                                   const Positions& V, const std::vector<int>& lab, const Patches& P) {
+  const auto turn = pair_turns(s, V, lab, P);
+  std::vector<std::pair<int, int>> out;
+  for (int f = 0; f < static_cast<int>(lab.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int g = s.adj[f][k];
+      if (g < f || P.of_face[g] == P.of_face[f]) continue;
+      const bool convex = turn.at(key2(P.of_face[f], P.of_face[g])) >= 0;
+      const double b = bending(s, unit_normals, V, f, k);
+      if (convex ? b < -kConflictMargin : b > kConflictMargin) out.push_back({f, k});
+    }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> unit_face_normals(const Surface& s, const Positions& V) {
+  auto N = face_normals(s, V);
+  for (auto& n : N) n.normalize();
+  return N;
+}
+
+// One face of each conflicting edge joins the other's patch, the one whose normal fits the other
+// label better: the edge becomes a bend inside a patch, which flattening can unfold. With `fans`,
+// so do the faces of its patch around its third vertex: a lone face is a tooth of its old patch
+// when that vertex lies on the old patch only (the cleanup moves it back). A face next to the
+// opposite of the label it would take stays. Returns the relabellings.
+int absorb_turn_conflicts(const Surface& s, const Positions& V, std::vector<int>& lab, bool fans) {
+  const auto N = unit_face_normals(s, V);
+  std::vector<char> touched(lab.size(), 0);
+  const auto may_take = [&](const std::vector<int>& faces, int l) {
+    for (const int f : faces) {
+      if (touched[f]) return false;
+      for (const int h : s.adj[f])
+        if (opposite(lab[h], l)) return false;
+    }
+    return true;
+  };
+  // The faces that move with f, which gives up its edge towards face `across`.
+  const auto group = [&](int f, int across) {
+    std::vector<int> faces{f};
+    if (!fans) return faces;
+    int k = 0;
+    while (s.adj[f][k] != across) ++k;
+    for (const int h : s.vfaces[s.F(f, (k + 2) % 3)])
+      if (h != f && lab[h] == lab[f]) faces.push_back(h);
+    return faces;
+  };
+  int changed = 0;
+  for (const auto& [f, k] : conflicting_edges(s, N, V, lab, find_patches(s, lab))) {
+    const int g = s.adj[f][k];
+    const bool f_first = N[f].dot(format::axis_of_label(lab[g])) >= N[g].dot(format::axis_of_label(lab[f]));
+    const int first = f_first ? f : g, second = f_first ? g : f;
+    for (const auto& [moved, to] : {std::pair{first, second}, std::pair{second, first}}) {
+      const auto faces = group(moved, to);
+      const int l = lab[to];
+      if (!may_take(faces, l)) continue;
+      for (const int h : faces) {
+        lab[h] = l;
+        touched[h] = 1;
+      }
+      changed += static_cast<int>(faces.size());
+      break;
+    }
+  }
+  return changed;
+}
+
 // Largest extent of a patch along its axis over the bounding-box diagonal of V: 0 when every
 // patch lies in a plane normal to its axis, as on a polycube.
 double patch_plane_gap(const Surface& s, const Patches& P, const Positions& V) {
@@ -643,11 +724,56 @@ std::vector<Eigen::Matrix3d> label_frames(int count) {
 // Automatic labels: in each frame (label_frames) and for each smoothing weight (none first), the
 // nearest axis of every triangle, smoothed (smooth_labels) and cleaned up (cleanup); the first
 // labelling without defects (labelling_defects) is kept, else the one with the fewest.
+// How far a labelling is from one that flattening can finish: its defects (labelling_defects)
+// first, then (PolycubeOptions::absorb_turn_conflicts) its turn conflicts.
+struct LabellingScore {
+  int defects = std::numeric_limits<int>::max(), conflicts = 0;
+  bool operator<(const LabellingScore& o) const { return defects != o.defects ? defects < o.defects : conflicts < o.conflicts; }
+  bool perfect() const { return defects == 0 && conflicts == 0; }
+};
+
+LabellingScore score(const Surface& s, const Positions& V, const std::vector<int>& lab, bool count_conflicts) {
+  LabellingScore sc{labelling_defects(s, V, lab), 0};
+  if (count_conflicts) sc.conflicts = static_cast<int>(conflicting_edges(s, unit_face_normals(s, V), V, lab, find_patches(s, lab)).size());
+  return sc;
+}
+
+// absorb_turn_conflicts, in rounds with the cleanup after each (a moved face can be a tooth of
+// its old patch, which the cleanup moves back, and may put a conflict back). Kept when it scores
+// better (no more defects, fewer conflicts); returns the relabellings kept. Keeping the teeth
+// instead (the splits cut them) was tried: on bunny_libigl and cowhead_ipc_5k the labelled
+// deformation then turned 8-11 patch-boundary edges against their prescription.
+int absorb_in_rounds(const Surface& s, const Positions& V, std::vector<int>& lab, LabellingScore& sc, const PolycubeOptions& o,
+                     bool allow_fans) {
+  const int patches = find_patches(s, lab).count();
+  for (const bool fans : {false, true}) {  // single faces first (horse_libigl: 2 conflicts to 0)
+    if (fans && !allow_fans) break;
+    std::vector<int> trial = lab;
+    int relabelled = 0;
+    for (int round = 0; round < 10; ++round) {
+      const int moved = absorb_turn_conflicts(s, V, trial, fans);
+      if (moved == 0) break;
+      relabelled += moved + cleanup(s, V, trial, o);
+    }
+    const LabellingScore after = score(s, V, trial, true);
+    // A cascade of merges that leaves few patches is no fix (cowhead_ipc_5k with fans: 30 -> 6).
+    if (relabelled == 0 || !(after < sc) || 5 * find_patches(s, trial).count() < 4 * patches) continue;
+    lab = std::move(trial);
+    sc = after;
+    return relabelled;
+  }
+  return 0;
+}
+
+// Automatic labels: in each frame (label_frames) and for each smoothing weight (none first), the
+// nearest axis of every triangle, smoothed (smooth_labels) and cleaned up (cleanup), then turn
+// conflicts absorbed when asked; the first labelling without defects (labelling_defects) and
+// conflicts is kept, else the best (fewest defects, then fewest conflicts).
 std::vector<int> automatic_labels(const Surface& s, const Positions& V, const PolycubeOptions& o, PolycubeReport& report) {
   const auto N = face_normals(s, V);
   const int nf = static_cast<int>(s.F.rows());
   std::vector<int> best;
-  int best_defects = std::numeric_limits<int>::max();
+  LabellingScore best_score;
   // Unsmoothed first: where the nearest axes are already defect-free (a sphere), smoothing only
   // moves the patch borders off the surface's own turns, and flattening pays for it (a 37k-tet
   // TetGen icosphere: 59 s unsmoothed, not converged after 185 s smoothed at weight 1).
@@ -661,72 +787,32 @@ std::vector<int> automatic_labels(const Surface& s, const Positions& V, const Po
       for (int f = 0; f < nf; ++f) lab[f] = nearest_axis(R.transpose() * N[f]);
       int relabelled = smooth_labels(s, V, lab, w, o.max_smoothing_sweeps);
       relabelled += cleanup(s, V, lab, o);
-      const int defects = labelling_defects(s, V, lab);
-      if (defects < best_defects) {
-        best_defects = defects;
+      LabellingScore sc = score(s, V, lab, o.absorb_turn_conflicts);
+      if (sc.conflicts > 0) relabelled += absorb_in_rounds(s, V, lab, sc, o, false);
+      if (sc < best_score) {
+        best_score = sc;
         best = std::move(lab);
         report.n_relabelled = relabelled;
       }
-      if (best_defects == 0) return best;
+      if (best_score.perfect()) return best;
     }
   }
   return best;
 }
 
-} // namespace
-
-PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& given,
-                                const PolycubeOptions& options) {
-  if (!field.positions) throw InvalidInput("polycube: the field has no source positions (run mesh2angles on the surface or mesh)");
-  PolycubeReport report;
-  const int n_vertices = static_cast<int>(field.n_vertices);
-  Surface s = build_surface(field.tets, n_vertices);
-  const int nf = static_cast<int>(s.F.rows());
-  report.n_boundary_faces = nf;
-  std::vector<int> lab(nf, -1);
-  const auto& source = !given.empty() ? given : field.face_labels;
-  report.label_source = !given.empty() ? "file" : (!field.face_labels.empty() ? "field" : "automatic");
-  Positions geometry = *field.positions;  // where the labels and the convexity are read
-  if (!source.empty()) {
-    std::map<Key3, int> index;
-    for (int f = 0; f < nf; ++f) index[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = f;
-    for (const auto& l : source) {
-      const auto it = index.find(key3(l.a, l.b, l.c));
-      if (it == index.end())
-        throw InvalidInput(fmt::format("polycube: labelled triangle {} {} {} is not a boundary face", l.a, l.b, l.c));
-      if (l.label < 0 || l.label > 5)
-        throw InvalidInput(fmt::format("polycube: triangle {} {} {} has label {} (expected 0..5)", l.a, l.b, l.c, l.label));
-      lab[it->second] = l.label;
-    }
-    for (int f = 0; f < nf; ++f)
-      if (lab[f] < 0)
-        throw InvalidInput(fmt::format("polycube: boundary triangle {} {} {} has no label ({} of {} labelled)", s.F(f, 0),
-                                       s.F(f, 1), s.F(f, 2), source.size(), nf));
-    if (options.cleanup_given_labels) report.n_relabelled = cleanup(s, geometry, lab, options);
-  } else {
-    if (options.free_deformation_iterations > 0) {
-      const auto d = detail::free_axis_deformation(*field.positions, field.tets, label_frames(options.max_label_frames),
-                                                   options.free_deformation_iterations);
-      report.free_deformation_iterations = d.iterations;
-      if (d.iterations > 0 && d.n_inverted == 0) geometry = d.V;
-    }
-    lab = automatic_labels(s, geometry, options, report);
-  }
-
-  // Combinatorial corrections: split until no tet, face or edge is forced to degenerate.
-  Splitter sp(*field.positions, geometry, field.tets);
-  for (int f = 0; f < nf; ++f) sp.labels[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = lab[f];
-  {
-    const auto topo0 = angles::build_topology(field.tets, n_vertices);
-    for (const auto& e : field.edge_sums) {
-      const int id = topo0.find_edge(e.a, e.b);
-      if (id >= 0 && !topo0.edge_on_boundary[id]) sp.interior_sums[key2(e.a, e.b)] = e.value;
-    }
-  }
-  const double tb = options.theta_bound;
-  std::map<Key2, double> sums;
+// The state of the split mesh after the combinatorial corrections.
+struct SplitMesh {
   angles::Topology topo;
+  Surface s;
+  std::vector<int> lab;  ///< per face of s
   Patches P;
+  std::map<Key2, double> sums;  ///< boundary edge sums
+};
+
+// Combinatorial corrections (Sec. 5.1): split until no tet, face or edge is forced to degenerate.
+SplitMesh split_until_clean(Splitter& sp, double tb, const PolycubeOptions& options, PolycubeReport& report) {
+  SplitMesh m;
+  auto& [topo, s, lab, P, sums] = m;
   for (int round = 0;; ++round) {
     const TetIndices T = sp.tets();
     const int nv = static_cast<int>(sp.V.size());
@@ -847,6 +933,16 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
     std::sort(todo.begin(), todo.end(), [](auto x, auto y) { return key2(x.first, x.second) < key2(y.first, y.second); });
     for (const auto& [a, b] : todo) sp.split(a, b);
   }
+  return m;
+}
+
+// The field of the split mesh: tets, source positions, source angles, labels, edge sums and
+// theta_b; then VPOS, the start of flattening (the split shape, then the labelled deformation
+// from there), its turn conflicts, and with options.deformed_angles its angles as DIHA. Returns
+// VPOS (also field.positions).
+Positions finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh& m, double tb,
+                       const PolycubeOptions& options, PolycubeReport& report) {
+  const auto& [topo, s, lab, P, sums] = m;
   report.n_patches = P.count();
   {
     const auto boundaries = patch_boundaries(s, lab, P, pair_turns(s, sp.shape_positions(), lab, P));
@@ -854,8 +950,6 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
     report.n_invalid_patches = static_cast<int>(std::count(turning.begin(), turning.end(), 1));
     report.n_height_conflicts = detail::height_conflicts(P.label, boundaries);
   }
-  report.n_vertices_added = static_cast<int>(sp.V.size()) - n_vertices;
-  report.n_tets_added = static_cast<int>(sp.T.size()) - static_cast<int>(field.tets.rows());
   report.genus = topo.report.genus;
   report.injectivity_guaranteed = report.genus == 0;
 
@@ -904,6 +998,77 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
     if (options.bound_below_source) field.theta_bound = report.theta_bound = std::min(bound, 0.5 * field.angles.minCoeff());
     report.deformed_angles = true;
   }
+  return *field.positions;
+}
+
+} // namespace
+
+PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& given,
+                                const PolycubeOptions& options) {
+  if (!field.positions) throw InvalidInput("polycube: the field has no source positions (run mesh2angles on the surface or mesh)");
+  PolycubeReport report;
+  const int n_vertices = static_cast<int>(field.n_vertices);
+  Surface s = build_surface(field.tets, n_vertices);
+  const int nf = static_cast<int>(s.F.rows());
+  report.n_boundary_faces = nf;
+  std::vector<int> lab(nf, -1);
+  const auto& source = !given.empty() ? given : field.face_labels;
+  report.label_source = !given.empty() ? "file" : (!field.face_labels.empty() ? "field" : "automatic");
+  Positions geometry = *field.positions;  // where the labels and the convexity are read
+  if (!source.empty()) {
+    std::map<Key3, int> index;
+    for (int f = 0; f < nf; ++f) index[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = f;
+    for (const auto& l : source) {
+      const auto it = index.find(key3(l.a, l.b, l.c));
+      if (it == index.end())
+        throw InvalidInput(fmt::format("polycube: labelled triangle {} {} {} is not a boundary face", l.a, l.b, l.c));
+      if (l.label < 0 || l.label > 5)
+        throw InvalidInput(fmt::format("polycube: triangle {} {} {} has label {} (expected 0..5)", l.a, l.b, l.c, l.label));
+      lab[it->second] = l.label;
+    }
+    for (int f = 0; f < nf; ++f)
+      if (lab[f] < 0)
+        throw InvalidInput(fmt::format("polycube: boundary triangle {} {} {} has no label ({} of {} labelled)", s.F(f, 0),
+                                       s.F(f, 1), s.F(f, 2), source.size(), nf));
+    if (options.cleanup_given_labels) report.n_relabelled = cleanup(s, geometry, lab, options);
+  } else {
+    if (options.free_deformation_iterations > 0) {
+      const auto d = detail::free_axis_deformation(*field.positions, field.tets, label_frames(options.max_label_frames),
+                                                   options.free_deformation_iterations);
+      report.free_deformation_iterations = d.iterations;
+      if (d.iterations > 0 && d.n_inverted == 0) geometry = d.V;
+    }
+    lab = automatic_labels(s, geometry, options, report);
+  }
+
+  // Combinatorial corrections: split until no tet, face or edge is forced to degenerate.
+  Splitter sp(*field.positions, geometry, field.tets);
+  for (int f = 0; f < nf; ++f) sp.labels[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = lab[f];
+  {
+    const auto topo0 = angles::build_topology(field.tets, n_vertices);
+    for (const auto& e : field.edge_sums) {
+      const int id = topo0.find_edge(e.a, e.b);
+      if (id >= 0 && !topo0.edge_on_boundary[id]) sp.interior_sums[key2(e.a, e.b)] = e.value;
+    }
+  }
+  const double tb = options.theta_bound;
+  const int n_source_tets = static_cast<int>(field.tets.rows());
+  // With absorb_turn_conflicts, up to two more passes: where VPOS still turns patch-boundary
+  // edges against their prescription, those are absorbed in VPOS, and the splits, the sums and
+  // the labelled deformation run again from there (the convexity then read from VPOS).
+  for (int pass = 0;; ++pass) {
+    const SplitMesh m = split_until_clean(sp, tb, options, report);
+    const Positions start = finish_field(field, sp, m, tb, options, report);
+    if (!options.absorb_turn_conflicts || report.n_turn_conflicts == 0 || pass == 2) break;
+    std::vector<int> lab2 = m.lab;
+    LabellingScore sc = score(m.s, start, lab2, true);
+    if (absorb_in_rounds(m.s, start, lab2, sc, options, true) == 0) break;
+    ++report.n_absorb_passes;
+    for (Eigen::Index f = 0; f < m.s.F.rows(); ++f) sp.labels[key3(m.s.F(f, 0), m.s.F(f, 1), m.s.F(f, 2))] = lab2[f];
+    sp.shape = Splitter::rows(start);
+  }
+  report.n_vertices_added = static_cast<int>(sp.V.size()) - n_vertices;
+  report.n_tets_added = static_cast<int>(sp.T.size()) - n_source_tets;
   return report;
 }
 

@@ -58,6 +58,9 @@ struct PolycubeOptions {
   /// difference into slivers (elephant_libigl: normals 7.3 deg off at most). Towards the
   /// deformed angles the features stay aligned as the deformation left them.
   bool deformed_angles = false;
+  /// Automatic labels: where a patch-boundary edge turns against its pair's convexity, one of its
+  /// faces joins the other's patch (experimental).
+  bool absorb_turn_conflicts = false;
 };
 
 struct PolycubeReport {
@@ -78,6 +81,7 @@ struct PolycubeReport {
   /// the rest is one (horse_libigl_quad); flattening has to fold such an edge over, and on the
   /// organic surfaces it did not converge where there were any.
   int n_turn_conflicts = 0;
+  int n_absorb_passes = 0;  ///< absorb_turn_conflicts: passes that relabelled in VPOS and ran the set-up again
   /// Combinatorial corrections (Sec. 5.1): edges split because a tet had all four vertices on
   /// one patch (e.g. two boundary faces in one patch), because a triangle had its three vertices
   /// on one patch-boundary line (e.g. an interior face touching two singular edges), because an
