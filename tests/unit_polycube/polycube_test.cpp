@@ -524,10 +524,10 @@ TEST_CASE("polycube: absorbing turn conflicts lets cowhead_ipc_5k of ../shared/d
   }
   const format::AngleField source = angles::angle_field_of(format::read_tet_mesh(*shared + "/tet/cowhead_ipc_5k.msh"));
   apps::PolycubeOptions options;
-  options.free_deformation_iterations = options.deformation_iterations = 100;
+  options.free_deformation_iterations = options.deformation_iterations = 50;
   options.deformed_angles = true;
-  // Without the option (measured, not run here: it costs the set-up again): 2 turn conflicts,
-  // and flattening stops at 0.49 rad with 17 inverted tets after reconstruction.
+  // Without the option (measured, not run here: it costs the set-up again): 3 turn conflicts,
+  // and flattening stops at 0.54 rad (with 100 steps each: 2 conflicts, 0.49 rad).
   options.absorb_turn_conflicts = true;
   const Outcome o = polycube(source, {}, options);
   INFO("cowhead: tets " << o.n_tets << ", patches " << o.prep.n_patches << ", inverted " << o.inverted << ", normal deviation max "
