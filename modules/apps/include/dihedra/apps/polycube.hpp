@@ -58,8 +58,11 @@ struct PolycubeOptions {
   /// difference into slivers (elephant_libigl: normals 7.3 deg off at most). Towards the
   /// deformed angles the features stay aligned as the deformation left them.
   bool deformed_angles = false;
-  /// Automatic labels: where a patch-boundary edge turns against its pair's convexity, one of its
-  /// faces joins the other's patch (experimental).
+  /// Automatic labels: where a patch-boundary edge turns against its pair's convexity (a turn
+  /// conflict: no polycube has one), one of its faces joins the other's patch, labellings are
+  /// scored by defects then conflicts, and when VPOS still has conflicts they are absorbed there
+  /// and the set-up runs again from VPOS (at most twice). Off by default: it converges 5 of the
+  /// 12 genus-0 surfaces of ../shared/data (with the deformations), at up to 3 set-up passes.
   bool absorb_turn_conflicts = false;
 };
 
