@@ -262,13 +262,13 @@ TEST_CASE("flatten: a time limit stops the run at the iterate it has reached") {
     REQUIRE(unlimited.converged);
     REQUIRE(unlimited.iterations > 3);
     CHECK_FALSE(unlimited.time_limit_reached);
-    // Each recorded iterate made slow (a 100 ms pause after it), the budget ending halfway
-    // through the unlimited run's records, 50 ms after the middle one: the run stops at the next.
+    // Each recorded iterate made slow (a 100 ms pause after it), the budget ending 50 ms after
+    // record m of the unlimited run (m at most 3: L-BFGS records hundreds): the run stops at m + 1.
     auto field = input;
     flatten::Options o = options_for(solver);
     o.on_progress = [](const flatten::Progress&) { std::this_thread::sleep_for(std::chrono::milliseconds(100)); };
-    const std::size_t middle = unlimited.history.size() / 2;
-    o.max_seconds = unlimited.history[middle].seconds + 0.1 * static_cast<double>(middle) + 0.05;
+    const std::size_t m = std::min<std::size_t>(unlimited.history.size() / 2, 3);
+    o.max_seconds = unlimited.history[m].seconds + 0.1 * static_cast<double>(m) + 0.05;
     const auto r = flatten::flatten(field, o);
     CHECK(r.time_limit_reached);
     CHECK(r.converged == (max_violation(r) < o.tolerance));  // feasible already, or not: as the iterate is
