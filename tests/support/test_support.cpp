@@ -28,6 +28,11 @@ bool over_test_size(long n_tets) {
   return env && *env && n_tets > std::atol(env);
 }
 
+bool size_limited_suite() {
+  const char* env = std::getenv("DIHEDRA_TEST_MAX_TETS");
+  return env && *env;
+}
+
 std::string tool_dir() {
   const char* env = std::getenv("DIHEDRA_BIN");
   return env ? env : "bin";

@@ -29,6 +29,9 @@ std::vector<std::string> shared_tet_meshes();
 /// none skipped). The sanitizer suite sets it (Makefile.pipeline, test-sanitize): the memory
 /// checks run the same code on the smaller meshes, the release suite runs them all.
 bool over_test_size(long n_tets);
+/// Whether DIHEDRA_TEST_MAX_TETS is set (the sanitizer suite): tests whose cost is a long solver
+/// run on one mesh then run the same code on a smaller case.
+bool size_limited_suite();
 
 /// n x n x n grid of cubes, each split into 6 tets (Kuhn/Freudenthal), positively oriented,
 /// in [0,1]^3; `jitter` then moves interior vertices by up to jitter * cell size (seeded).

@@ -517,18 +517,32 @@ TEST_CASE("polycube: genus-0 CAD blocks of ../shared/data (polycube test inputs 
 }
 
 TEST_CASE("polycube: absorbing turn conflicts lets cowhead_ipc_5k of ../shared/data flatten, which it does not without") {
+  // The sanitizer suite (size_limited_suite) runs the same code on octopus_libigl_1k instead:
+  // the set-up only, whose VPOS passes there absorb 8 conflicts down to 1 (measured; cowhead's
+  // whole run takes 7 s here and about 2 minutes under the sanitizers).
+  const bool quick = test::size_limited_suite();
+  const std::string name = quick ? "octopus_libigl_1k.mesh" : "cowhead_ipc_5k.msh";
   const auto shared = test::shared_data();
-  if (!shared || !std::filesystem::exists(*shared + "/tet/cowhead_ipc_5k.msh")) {
-    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no tet/cowhead_ipc_5k.msh");
+  if (!shared || !std::filesystem::exists(*shared + "/tet/" + name)) {
+    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no tet/" << name);
     return;
   }
-  const format::AngleField source = angles::angle_field_of(format::read_tet_mesh(*shared + "/tet/cowhead_ipc_5k.msh"));
+  const format::AngleField source = angles::angle_field_of(format::read_tet_mesh(*shared + "/tet/" + name));
   apps::PolycubeOptions options;
   options.free_deformation_iterations = options.deformation_iterations = 50;
   options.deformed_angles = true;
-  // Without the option (measured, not run here: it costs the set-up again): 3 turn conflicts,
-  // and flattening stops at 0.54 rad (with 100 steps each: 2 conflicts, 0.49 rad).
+  // Without the option (measured, not run here: it costs the set-up again): cowhead 3 turn
+  // conflicts, and flattening stops at 0.54 rad (with 100 steps each: 2 conflicts, 0.49 rad);
+  // octopus 8 conflicts.
   options.absorb_turn_conflicts = true;
+  if (quick) {
+    format::AngleField field = source;
+    const auto prep = apps::prepare_polycube(field, {}, options);
+    CHECK(prep.n_absorb_passes > 0);
+    CHECK(prep.n_turn_conflicts < 8);
+    CHECK_NOTHROW(format::validate(field, "octopus polycube"));
+    return;
+  }
   const Outcome o = polycube(source, {}, options);
   INFO("cowhead: tets " << o.n_tets << ", patches " << o.prep.n_patches << ", inverted " << o.inverted << ", normal deviation max "
                         << o.deviation.max_deg << " deg, flat vs reconstructed " << o.max_angle_diff_deg << " deg");
