@@ -199,7 +199,8 @@ int main(int argc, char** argv) {
     const dihedra::format::AngleField field = dihedra::format::read_angle_field(in);
     const rec::Result result = rec::reconstruct(field, opt);
     if (opt.snap_patches && result.report.n_inverted_snapped < 0)
-      cli::warn("--snap-patches: nothing snapped ({})", field.face_labels.empty() ? "the field has no polycube labels (PLAB)"
+      cli::warn("--snap-patches: nothing snapped ({})", no_axis ? "--no-axis-rows ignores the polycube labels"
+                : field.face_labels.empty() ? "the field has no polycube labels (PLAB)"
                 : !field.fixed_vertices.empty() && opt.use_fixed_vertices ? "fixed vertices (FIXV) hold the boundary"
                 : opt.method == rec::Method::greedy ? "greedy reconstruction has no linear system" : "the planes do not pin the mesh");
     cli::Stats st;

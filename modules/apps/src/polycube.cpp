@@ -938,9 +938,9 @@ SplitMesh split_until_clean(Splitter& sp, double tb, const PolycubeOptions& opti
 
 // The field of the split mesh: tets, source positions, source angles, labels, edge sums and
 // theta_b; then VPOS, the start of flattening (the split shape, then the labelled deformation
-// from there), its turn conflicts, and with options.deformed_angles its angles as DIHA. Returns
-// VPOS (also field.positions).
-Positions finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh& m, double tb,
+// from there), its turn conflicts, and with options.deformed_angles its angles as DIHA. VPOS is
+// field.positions.
+void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh& m, double tb,
                        const PolycubeOptions& options, PolycubeReport& report) {
   const auto& [topo, s, lab, P, sums] = m;
   report.n_patches = P.count();
@@ -998,7 +998,6 @@ Positions finish_field(format::AngleField& field, const Splitter& sp, const Spli
     if (options.bound_below_source) field.theta_bound = report.theta_bound = std::min(bound, 0.5 * field.angles.minCoeff());
     report.deformed_angles = true;
   }
-  return *field.positions;
 }
 
 } // namespace
@@ -1058,7 +1057,8 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   // the labelled deformation run again from there (the convexity then read from VPOS).
   for (int pass = 0;; ++pass) {
     const SplitMesh m = split_until_clean(sp, tb, options, report);
-    const Positions start = finish_field(field, sp, m, tb, options, report);
+    finish_field(field, sp, m, tb, options, report);
+    const Positions& start = *field.positions;
     if (!options.absorb_turn_conflicts || report.n_turn_conflicts == 0 || pass == 2) break;
     std::vector<int> lab2 = m.lab;
     LabellingScore sc = score(m.s, start, lab2, true);
