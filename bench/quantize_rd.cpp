@@ -10,7 +10,7 @@
 // Baseline in the same run: uniform quantization of the positions on the bounding box at the
 // same geometry bits per vertex (floor of the angle row's rate, split over x, y, z).
 // Usage: quantize_rd [--bits B ...] [--coding NAME ...] [--min-tets N] [--max-tets N] [--only-tet]
-//                    [--no-cube] [--no-data] [--cube N] [--timing N] [MESH ...]
+//                    [--no-cube] [--no-data] [--cube N] [--target] [--timing N] [MESH ...]
 //   --min-tets / --max-tets: the shared meshes with that many tets only; --only-tet: tet/ only
 //   codings: paper (packed, the paper); lossless variants of it (the same indices): range-none
 //   (range coded, one model), range-col, range-closing, range-tet, range (the default context,
@@ -29,6 +29,10 @@
 //   --untangle: reconstruct with reconstruct::Options::untangle (angles2mesh --untangle): the
 //               tets a field that did not flatten leaves inverted are untangled locally; the
 //               notes say how many were inverted before and how many vertices moved
+//   --target: per mesh, the cheapest of the codings (default: place) at the bits (default 2 3 4 6 8)
+//             whose fitted vertex error (and, second, also rms angle error) is no larger than the
+//             paper's 2 bits' and that inverts no tet; the last line counts the meshes where that
+//             takes at most 24 bits per vertex (issue 8)
 //   --max-iter N: iterations per flattening phase (default: the solver's, Gauss-Newton 100)
 //   --timing N: only time encode + decode + flatten + reconstruct of cube_mesh(N, 0.2) at 4 bits
 #include "test_support.hpp"
@@ -51,6 +55,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <tuple>
 #include <numbers>
@@ -294,6 +299,51 @@ void rates(const std::string& name, const TetMesh& mesh, const std::vector<int>&
   }
 }
 
+/// The issue's target, per mesh: the paper's plain coding (packed) at 2 bits, decoded in full,
+/// sets the error; each coding of `codings` at each bit count, decoded in full, is a candidate.
+/// Printed: the cheapest candidate with no larger fitted vertex error, and the cheapest with no
+/// larger rms dihedral-angle error either, both inverting no tet. The summary counts the meshes
+/// where each takes at most 24 geometry bits per vertex.
+struct TargetTally {
+  int meshes = 0, met_vertex = 0, met_both = 0;
+};
+
+struct Cheapest {
+  double bpv = std::numeric_limits<double>::infinity();
+  std::string what = "none";
+  void offer(const std::string& coding, int bits, const Row& r) {
+    if (r.geometry_bpv >= bpv) return;
+    bpv = r.geometry_bpv;
+    what = fmt::format("{} {} bits, {:.2f} bpv, vertex {:.2e}, rms {:.2f} deg", coding, bits, r.geometry_bpv, r.d.vertex, r.d.rms_deg);
+  }
+};
+
+void target(const std::string& name, const TetMesh& mesh, const std::vector<int>& bit_list, const std::vector<std::string>& codings,
+            TargetTally& tally) {
+  const format::AngleField field = angles::angle_field_of(mesh);
+  const Row paper = run(mesh, field, coding_of("paper", 2).options);
+  Cheapest vertex, both;
+  for (const std::string& c : codings)
+    for (const int bits : bit_list) {
+      try {
+        const Row r = run(mesh, field, coding_of(c, bits).options);
+        if (r.d.inverted > 0 || r.d.vertex > paper.d.vertex) continue;
+        vertex.offer(c, bits, r);
+        if (r.d.rms_deg <= paper.d.rms_deg) both.offer(c, bits, r);
+      } catch (const std::exception& e) {
+        fmt::print("# {} {} {} bits failed: {}\n", name, c, bits, e.what());
+      }
+    }
+  ++tally.meshes;
+  tally.met_vertex += vertex.bpv <= 24;
+  tally.met_both += both.bpv <= 24;
+  fmt::print("target {:<26} {:>7} tets | paper 2 bits: {:.2f} bpv, vertex {:.2e}, rms {:.2f} deg, inverted {}{} | at that vertex "
+             "error: {} ({}) | and rms: {} ({})\n",
+             name, mesh.T.rows(), paper.geometry_bpv, paper.d.vertex, paper.d.rms_deg, paper.d.inverted, paper.converged ? "" : " (not converged)",
+             vertex.what, vertex.bpv <= 24 ? "met" : "NOT met", both.what, both.bpv <= 24 ? "met" : "NOT met");
+  std::fflush(stdout);
+}
+
 void timing(int n) {
   const TetMesh mesh = test::cube_mesh(n, 0.2, 1);
   const format::AngleField field = angles::angle_field_of(mesh);
@@ -328,7 +378,7 @@ int main(int argc, char** argv) {
   std::vector<int> bit_list;
   std::vector<std::string> codings, paths;
   long min_tets = 0, max_tets = 1L << 40;
-  bool cube = true, data = true, rates_only = false, only_tet = false;
+  bool cube = true, data = true, rates_only = false, only_tet = false, target_mode = false;
   int cube_n = 20;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -340,6 +390,7 @@ int main(int argc, char** argv) {
     else if (a == "--cube" && i + 1 < argc) cube_n = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (a == "--no-cube") cube = false;
     else if (a == "--rates-only") rates_only = true;
+    else if (a == "--target") target_mode = true;
     else if (a == "--untangle") g_untangle = true;
     else if (a == "--flatten-phases" && i + 1 < argc) g_flatten_phases = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (a == "--max-iter" && i + 1 < argc) g_max_iterations = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
@@ -355,16 +406,19 @@ int main(int argc, char** argv) {
     } else {
       test::bench_positional_or_exit(
           a, "usage: quantize_rd [--bits B ...] [--coding NAME ...] [--min-tets N] [--max-tets N] [--only-tet] [--no-cube]\n"
-             "                   [--no-data] [--cube N] [--flatten-phases N] [--untangle] [--max-iter N] [--rates-only] [--timing N] [MESH ...]\n"
+             "                   [--no-data] [--cube N] [--flatten-phases N] [--untangle] [--max-iter N] [--rates-only] [--target] [--timing N] [MESH ...]\n"
              "the rate-distortion table of angles-quantize; see the comment at the top of bench/quantize_rd.cpp");
       paths.push_back(a);
     }
   }
   if (bit_list.empty()) bit_list = {2, 3, 4, 6, 8};
+  if (codings.empty() && target_mode) codings = {"place"};
   if (codings.empty()) codings = {"paper", "range-none", "range", "range-shape", "range-rdo", "bnd", "bnd-rdo", "bnd+", "place"};
-  if (!rates_only) print_header();
+  if (!rates_only && !target_mode) print_header();
+  TargetTally tally;
   const auto run_one = [&](const std::string& name, const TetMesh& mesh) {
-    if (rates_only) rates(name, mesh, bit_list, codings);
+    if (target_mode) target(name, mesh, bit_list, codings, tally);
+    else if (rates_only) rates(name, mesh, bit_list, codings);
     else run_mesh(name, mesh, bit_list, codings);
   };
   if (cube) run_one(fmt::format("cube_mesh({},0.2)", cube_n), test::cube_mesh(cube_n, 0.2, 1));
@@ -387,5 +441,8 @@ int main(int argc, char** argv) {
   }
   std::stable_sort(meshes.begin(), meshes.end(), [](const auto& a, const auto& b) { return a.second.T.rows() < b.second.T.rows(); });
   for (const auto& [p, mesh] : meshes) run_one(std::filesystem::path(p).filename().string(), mesh);
+  if (target_mode)
+    fmt::print("target: {} of {} meshes take at most 24 geometry bits per vertex at the vertex error of the paper's 2 bits, "
+               "{} at its vertex error and its rms dihedral-angle error\n", tally.met_vertex, tally.meshes, tally.met_both);
   return 0;
 }
