@@ -331,6 +331,81 @@ TEST_CASE("polycube: turn conflicts count the patch-boundary edges that the star
   CHECK(apps::detail::turn_conflicts(start, topo, concave) == r.n_convex_edges);
 }
 
+namespace {
+/// The L-shaped prism [0,2]x[0,1]x[0,1] u [0,1]x[1,2]x[0,1] (box_mesh of [0,2]^2 x [0,1] at
+/// 8 x 8 x 2 cells without the quarter x > 1, y > 1). Its edge on the line x = y = 1 is concave.
+TetMesh l_prism() {
+  const TetMesh box = apps::box_mesh(8, 8, 2, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2, 2, 1));
+  std::vector<Eigen::Vector4i> kept;
+  for (Eigen::Index t = 0; t < box.T.rows(); ++t) {
+    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 4; ++k) c += box.V.row(box.T(t, k)) / 4;
+    if (!(c.x() > 1 && c.y() > 1)) kept.push_back(box.T.row(t).transpose());
+  }
+  std::vector<int> id(static_cast<std::size_t>(box.V.rows()), -1);
+  TetMesh m;
+  m.T.resize(static_cast<Eigen::Index>(kept.size()), 4);
+  std::vector<Eigen::RowVector3d> V;
+  for (std::size_t t = 0; t < kept.size(); ++t)
+    for (int k = 0; k < 4; ++k) {
+      int& v = id[static_cast<std::size_t>(kept[t][k])];
+      if (v < 0) {
+        v = static_cast<int>(V.size());
+        V.push_back(box.V.row(kept[t][k]));
+      }
+      m.T(static_cast<Eigen::Index>(t), k) = v;
+    }
+  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+  for (std::size_t v = 0; v < V.size(); ++v) m.V.row(static_cast<Eigen::Index>(v)) = V[v];
+  return m;
+}
+} // namespace
+
+TEST_CASE("polycube: each chain between two patches turns as its own geometry does, not as the pair does on the whole") {
+  // Labels that make one +X patch of the faces x = 2 and x = 1 (joined by a strip across the
+  // top) and one +Y patch of y = 1 and y = 2 (a strip across the bottom): the two patches meet
+  // along three chains, convex at x = 2, y = 1 and at x = 1, y = 2, concave at x = y = 1.
+  // One convexity per pair (the sum over all three) prescribed the concave chain pi/2, which
+  // the L turns against.
+  format::AngleField field = angles::angle_field_of(l_prism());
+  const Positions& V = *field.positions;
+  const TriIndices F = boundary_faces(field.tets);
+  const auto in = [](double v, double lo, double hi) { return v > lo && v < hi; };
+  std::vector<format::FaceLabel> labels;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a), m = (a + b + c) / 3;
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    int label = 2 * axis + (n[axis] < 0 ? 1 : 0);
+    const double x = m.x(), y = m.y();
+    if (label == 4 && ((in(y, 0.25, 0.5) && in(x, 0.5, 2)) || (in(x, 0.5, 0.75) && in(y, 0.25, 1.75)) || (in(y, 1.5, 1.75) && in(x, 0.5, 1))))
+      label = 0;  // the top strip: +X
+    if (label == 5 && ((in(x, 1.5, 1.75) && in(y, 0.25, 1)) || (in(y, 0.25, 0.5) && in(x, 0.25, 1.75)) || (in(x, 0.25, 0.5) && in(y, 0.25, 2))))
+      label = 2;  // the bottom strip: +Y
+    labels.push_back({F(f, 0), F(f, 1), F(f, 2), label});
+  }
+  const apps::PolycubeReport r = apps::prepare_polycube(field, labels);
+  const auto on_line = [&](int a, int b, double x, double y) {
+    return std::abs(V(a, 0) - x) + std::abs(V(a, 1) - y) + std::abs(V(b, 0) - x) + std::abs(V(b, 1) - y) < 1e-12;
+  };
+  int concave = 0, convex = 0;
+  for (const auto& e : field.edge_sums) {
+    if (e.a >= V.rows() || e.b >= V.rows()) continue;  // a vertex the splits added
+    if (on_line(e.a, e.b, 1, 1)) {
+      CHECK(e.value == doctest::Approx(3 * kPi / 2));
+      ++concave;
+    }
+    if (on_line(e.a, e.b, 2, 1) || on_line(e.a, e.b, 1, 2)) {
+      CHECK(e.value == doctest::Approx(kPi / 2));
+      ++convex;
+    }
+  }
+  CHECK(concave == 2);
+  CHECK(convex == 4);
+  CHECK(r.n_concave_edges >= concave);
+}
+
 TEST_CASE("free-axis deformation: the L1 energy's gradient matches central differences, and it vanishes on an axis-aligned box") {
   const TetMesh ball = apps::ball_mesh(3);
   const Positions& V = ball.V;

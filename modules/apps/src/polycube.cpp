@@ -10,6 +10,7 @@
 #include <dihedra/angles/topology.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
+#include <dihedra/core/union_find.hpp>
 
 #include <Eigen/Geometry>
 #include <fmt/core.h>
@@ -189,26 +190,58 @@ std::vector<int> fan(const Surface& s, int v) {
   return ring;
 }
 
-// Convexity score of every pair of adjacent patches: > 0 convex (the surface turns outward
-// from one to the other), < 0 concave, summed over their common edges: from face f, the
-// centroid of the face g across lies below f's axis plane, and f's below g's (each edge is
-// seen from both sides).
-std::map<Key2, double> pair_turns(const Surface& s, const Positions& V, const std::vector<int>& lab, const Patches& P) {
-  std::map<Key2, double> turn;
-  std::vector<Eigen::Vector3d> c(static_cast<std::size_t>(s.F.rows()));
-  for (Eigen::Index f = 0; f < s.F.rows(); ++f)
-    c[f] = (V.row(s.F(f, 0)) + V.row(s.F(f, 1)) + V.row(s.F(f, 2))).transpose() / 3;
-  for (int f = 0; f < static_cast<int>(lab.size()); ++f)
+// Convexity of every patch-boundary edge, as (face, k) -> the score of its chain: > 0 convex
+// (the surface turns outward from one patch to the other), < 0 concave, 0 inside a patch. A
+// chain is a connected run of the edges between one pair of patches; its score sums, over its
+// edges, seen from both sides, how far the centroid of the face across lies below the axis
+// plane of the face. Per chain, not per pair: two patches may meet along two separate chains
+// that turn differently, and on a polycube each is a segment of its own (one score per pair
+// forced one of them against its turn).
+using EdgeTurns = std::vector<std::array<double, 3>>;
+EdgeTurns chain_turns(const Surface& s, const Positions& V, const std::vector<int>& lab, const Patches& P) {
+  const int nf = static_cast<int>(lab.size());
+  std::vector<Eigen::Vector3d> c(static_cast<std::size_t>(nf));
+  for (int f = 0; f < nf; ++f) c[f] = (V.row(s.F(f, 0)) + V.row(s.F(f, 1)) + V.row(s.F(f, 2))).transpose() / 3;
+  // The boundary edges, each once (from its face of the smaller id), and per vertex its edges.
+  std::vector<std::pair<int, int>> edges;
+  std::map<Key2, int> edge_of;
+  std::unordered_map<int, std::vector<int>> at_vertex;
+  for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
       const int g = s.adj[f][k];
-      if (P.of_face[g] != P.of_face[f]) turn[key2(P.of_face[f], P.of_face[g])] -= (c[g] - c[f]).dot(format::axis_of_label(lab[f]));
+      if (g < f || P.of_face[g] == P.of_face[f]) continue;
+      const int id = static_cast<int>(edges.size());
+      edges.push_back({f, k});
+      edge_of[key2(s.F(f, k), s.F(f, (k + 1) % 3))] = id;
+      at_vertex[s.F(f, k)].push_back(id);
+      at_vertex[s.F(f, (k + 1) % 3)].push_back(id);
     }
+  const auto pair_of = [&](int id) {
+    const auto [f, k] = edges[static_cast<std::size_t>(id)];
+    return key2(P.of_face[f], P.of_face[s.adj[f][k]]);
+  };
+  UnionFind chains(static_cast<int>(edges.size()));
+  for (const auto& [v, ids] : at_vertex)
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      for (std::size_t j = i + 1; j < ids.size(); ++j)
+        if (pair_of(ids[i]) == pair_of(ids[j])) chains.unite(ids[i], ids[j]);
+  std::vector<double> score(edges.size(), 0.0);
+  for (int id = 0; id < static_cast<int>(edges.size()); ++id) {
+    const auto [f, k] = edges[static_cast<std::size_t>(id)];
+    const int g = s.adj[f][k];
+    score[chains.find(id)] -= (c[g] - c[f]).dot(format::axis_of_label(lab[f])) + (c[f] - c[g]).dot(format::axis_of_label(lab[g]));
+  }
+  EdgeTurns turn(static_cast<std::size_t>(nf), {0.0, 0.0, 0.0});
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (P.of_face[s.adj[f][k]] != P.of_face[f])
+        turn[f][k] = score[chains.find(edge_of.at(key2(s.F(f, k), s.F(f, (k + 1) % 3))))];
   return turn;
 }
 
 // The boundary loops of every patch, as sides in walking order.
 std::vector<detail::PatchBoundary> patch_boundaries(const Surface& s, const std::vector<int>& lab, const Patches& P,
-                                                    const std::map<Key2, double>& turn) {
+                                                    const EdgeTurns& turn) {
   const int nf = static_cast<int>(lab.size());
   std::vector<detail::PatchBoundary> out(P.count());
   // Boundary half-edges of each patch: (face, k) with the face across in another patch.
@@ -228,11 +261,11 @@ std::vector<detail::PatchBoundary> patch_boundaries(const Surface& s, const std:
       for (int i = i0; !used[i];) {
         used[i] = 1;
         const int q = neighbour(i);
+        const auto [f, k] = half[p][i];
         if (loop.empty() || loop.back().neighbour != q) {
           const Eigen::Vector3d t = np.cross(format::axis_of_label(P.label[q]));
-          loop.push_back({q, turn.at(key2(p, q)) >= 0 ? t : Eigen::Vector3d(-t)});
+          loop.push_back({q, turn[f][k] >= 0 ? t : Eigen::Vector3d(-t)});
         }
-        const auto [f, k] = half[p][i];
         int next = -1;
         for (const int j : from[s.F(f, (k + 1) % 3)])
           if (!used[j] || j == i0) { next = j; break; }
@@ -344,7 +377,7 @@ int cleanup(const Surface& s, const Positions& V, std::vector<int>& lab, const P
       std::sort(n.begin(), n.end());
       n.erase(std::unique(n.begin(), n.end()), n.end());
     }
-    const auto turning = detail::bad_turning(P.label, patch_boundaries(s, lab, P, pair_turns(s, V, lab, P)));
+    const auto turning = detail::bad_turning(P.label, patch_boundaries(s, lab, P, chain_turns(s, V, lab, P)));
     std::vector<int> bad;
     for (int q = 0; q < P.count(); ++q)
       if (P.size[q] < min_size || touches_opposite[q] || nb[q].size() < 4 || turning[q]) bad.push_back(q);
@@ -461,21 +494,21 @@ double bending(const Surface& s, const std::vector<Eigen::Vector3d>& N, const Po
   return std::atan2(N[f].cross(N[g]).dot(e.normalized()), N[f].dot(N[g]));
 }
 
-// Patch-boundary edges that turn against their pair's convexity: a run of the common boundary
-// of two patches that is concave where the pair is convex, or the reverse, by more than 0.25 rad
+// Patch-boundary edges that turn against their chain's convexity: a run of the common boundary
+// of two patches that is concave where the chain is convex, or the reverse, by more than 0.25 rad
 // (the margin of detail::turn_conflicts). No polycube switches convexity along the line of two
 // patches without a third patch there, so flattening cannot meet those edge sums (horse_libigl:
 // where it stopped, at 0.15 rad, were the two such edges). As (face, k), each edge once.
 constexpr double kConflictMargin = 0.25;  // rad, as detail::turn_conflicts
 std::vector<std::pair<int, int>> conflicting_edges(const Surface& s, const std::vector<Eigen::Vector3d>& unit_normals,
                                                    const Positions& V, const std::vector<int>& lab, const Patches& P) {
-  const auto turn = pair_turns(s, V, lab, P);
+  const auto turn = chain_turns(s, V, lab, P);
   std::vector<std::pair<int, int>> out;
   for (int f = 0; f < static_cast<int>(lab.size()); ++f)
     for (int k = 0; k < 3; ++k) {
       const int g = s.adj[f][k];
       if (g < f || P.of_face[g] == P.of_face[f]) continue;
-      const bool convex = turn.at(key2(P.of_face[f], P.of_face[g])) >= 0;
+      const bool convex = turn[f][k] >= 0;
       const double b = bending(s, unit_normals, V, f, k);
       if (convex ? b < -kConflictMargin : b > kConflictMargin) out.push_back({f, k});
     }
@@ -563,14 +596,14 @@ std::map<Key2, double> boundary_edge_sums(const Surface& s, const Positions& V, 
                                        "opposite labels: no polycube realizes them", s.F(f, 0), s.F(f, 1), s.F(f, 2),
                                        format::axis_label_name(lab[f]), s.F(g, 0), s.F(g, 1), s.F(g, 2), format::axis_label_name(lab[g])));
     }
-  auto turn = pair_turns(s, V, lab, P);
+  auto turn = chain_turns(s, V, lab, P);
   std::map<Key2, double> sums;
   for (int f = 0; f < static_cast<int>(lab.size()); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = s.F(f, k), b = s.F(f, (k + 1) % 3), g = s.adj[f][k];
       if (a > b) continue;  // each edge once
       double value = kPi;
-      if (P.of_face[g] != P.of_face[f]) value = turn[key2(P.of_face[f], P.of_face[g])] >= 0 ? kPi / 2 : 3 * kPi / 2;
+      if (P.of_face[g] != P.of_face[f]) value = turn[f][k] >= 0 ? kPi / 2 : 3 * kPi / 2;
       sums[key2(a, b)] = value;
       if (report) {
         if (value == kPi) ++report->n_flat_edges;
@@ -689,7 +722,7 @@ int longest_free_edge(const Splitter& sp, const std::vector<int>& verts, const s
 // patches in all (a genus-0 polycube has at least a cube's).
 int labelling_defects(const Surface& s, const Positions& V, const std::vector<int>& lab) {
   const Patches P = find_patches(s, lab);
-  const auto boundaries = patch_boundaries(s, lab, P, pair_turns(s, V, lab, P));
+  const auto boundaries = patch_boundaries(s, lab, P, chain_turns(s, V, lab, P));
   const auto turning = detail::bad_turning(P.label, boundaries);
   int defects = static_cast<int>(std::count(turning.begin(), turning.end(), 1)) + detail::height_conflicts(P.label, boundaries);
   std::vector<std::vector<int>> nb(P.count());
@@ -945,7 +978,7 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
   const auto& [topo, s, lab, P, sums] = m;
   report.n_patches = P.count();
   {
-    const auto boundaries = patch_boundaries(s, lab, P, pair_turns(s, sp.shape_positions(), lab, P));
+    const auto boundaries = patch_boundaries(s, lab, P, chain_turns(s, sp.shape_positions(), lab, P));
     const auto turning = detail::bad_turning(P.label, boundaries);
     report.n_invalid_patches = static_cast<int>(std::count(turning.begin(), turning.end(), 1));
     report.n_height_conflicts = detail::height_conflicts(P.label, boundaries);

@@ -18,7 +18,7 @@ inline int axis_of(int label) { return label / 2; }
 
 // One side of a patch's boundary loop: a run of boundary edges along one neighbour patch,
 // and the direction the loop walks it (patch on the left), from the labels and the convexity
-// of the two patches (polycube.cpp: pair_turns). On a polycube it is a segment of the line where the
+// of the two patches (polycube.cpp: chain_turns). On a polycube it is a segment of the line where the
 // patch's plane meets the neighbour's.
 struct Side {
   int neighbour = -1;
