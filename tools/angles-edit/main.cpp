@@ -216,7 +216,7 @@ int main(int argc, char** argv) {
                      "with a deformation: flatten towards the angles of the deformed start (VPOS) instead of the source's, "
                      "so that features stay aligned as the deformation left them");
   polycube->add_flag("--absorb-turn-conflicts", pc.absorb_turn_conflicts,
-                     "automatic labels: where a patch-boundary edge turns against its pair's convexity, one of its faces joins "
+                     "automatic labels: where a patch-boundary edge turns against its chain's convexity, one of its faces joins "
                      "the other's patch (no polycube switches convexity between two patches without a third)");
   polycube->add_flag("--cleanup", pc.cleanup_given_labels, "clean up given labels too (automatic labels always are)");
   polycube->add_option("--stats", stats_path, "write a JSON summary (labels, splits, genus, seconds)");

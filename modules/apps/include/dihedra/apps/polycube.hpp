@@ -58,7 +58,7 @@ struct PolycubeOptions {
   /// difference into slivers (elephant_libigl: normals 7.3 deg off at most). Towards the
   /// deformed angles the features stay aligned as the deformation left them.
   bool deformed_angles = false;
-  /// Automatic labels: where a patch-boundary edge turns against its pair's convexity (a turn
+  /// Automatic labels: where a patch-boundary edge turns against its chain's convexity (a turn
   /// conflict: no polycube has one), one of its faces joins the other's patch, labellings are
   /// scored by defects then conflicts, and when VPOS still has conflicts they are absorbed there
   /// and the set-up runs again from VPOS (at most twice). Off by default: it converges 5 of the
@@ -80,8 +80,8 @@ struct PolycubeReport {
   int n_flat_edges = 0, n_convex_edges = 0, n_concave_edges = 0;
   /// Patch-boundary edges that VPOS (the start of flattening) turns the other way: prescribed
   /// convex (pi/2) with their angle sum above pi + 0.25, or concave (3 pi/2) below pi - 0.25.
-  /// Convexity is decided per pair of patches, so a run of a pair's boundary that turns against
-  /// the rest is one (horse_libigl_quad); flattening has to fold such an edge over, and on the
+  /// Convexity is decided per chain (a connected run of a pair's boundary), so a run of a chain
+  /// that turns against the rest is one (horse_libigl_quad); flattening has to fold such an edge over, and on the
   /// organic surfaces it did not converge where there were any.
   int n_turn_conflicts = 0;
   int n_absorb_passes = 0;  ///< absorb_turn_conflicts: passes that relabelled in VPOS and ran the set-up again
