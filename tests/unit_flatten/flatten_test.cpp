@@ -261,15 +261,18 @@ TEST_CASE("flatten: a time limit stops the run at the iterate it has reached") {
     const auto unlimited = flatten::flatten(full, options_for(solver));
     REQUIRE(unlimited.converged);
     REQUIRE(unlimited.iterations > 3);
+    REQUIRE(unlimited.history.size() >= 4);
     CHECK_FALSE(unlimited.time_limit_reached);
-    // Each recorded iterate made slow (a 100 ms pause after it), the budget ending 50 ms after
-    // record m of the unlimited run (m at most 3: L-BFGS records hundreds): the run stops at m + 1.
+    // Each recorded iterate made slow (a 100 ms pause after it) and a budget of 150 ms: record k
+    // is taken at least k pauses in, so record 2 at the latest is past the budget and the run
+    // stops there, whatever the computing takes (a budget from the unlimited run's own timings
+    // failed under the sanitizers, where the two runs' speeds differ: the limited one finished).
     auto field = input;
     flatten::Options o = options_for(solver);
     o.on_progress = [](const flatten::Progress&) { std::this_thread::sleep_for(std::chrono::milliseconds(100)); };
-    const std::size_t m = std::min<std::size_t>(unlimited.history.size() / 2, 3);
-    o.max_seconds = unlimited.history[m].seconds + 0.1 * static_cast<double>(m) + 0.05;
+    o.max_seconds = 0.15;
     const auto r = flatten::flatten(field, o);
+    CHECK(r.history.size() <= 3);
     CHECK(r.time_limit_reached);
     CHECK(r.converged == (max_violation(r) < o.tolerance));  // feasible already, or not: as the iterate is
     CHECK(r.history.size() < unlimited.history.size());
