@@ -251,6 +251,28 @@ std::string medit_text(const std::vector<std::array<double, 3>>& v, const std::v
   return s.str();
 }
 
+TetMesh tets_with_centroid(const TetMesh& m, const std::function<bool(const Eigen::RowVector3d&)>& keep) {
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index t = 0; t < m.T.rows(); ++t) {
+    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+    for (int i = 0; i < 4; ++i) c += m.V.row(m.T(t, i)) / 4.0;
+    if (keep(c)) kept.push_back(t);
+  }
+  std::vector<int> id(static_cast<std::size_t>(m.V.rows()), -1);
+  int n = 0;
+  for (const Eigen::Index t : kept)
+    for (int i = 0; i < 4; ++i)
+      if (id[m.T(t, i)] < 0) id[m.T(t, i)] = n++;
+  TetMesh out;
+  out.V.resize(n, 3);
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v)
+    if (id[v] >= 0) out.V.row(id[v]) = m.V.row(v);
+  out.T.resize(static_cast<Eigen::Index>(kept.size()), 4);
+  for (std::size_t k = 0; k < kept.size(); ++k)
+    for (int i = 0; i < 4; ++i) out.T(static_cast<Eigen::Index>(k), i) = id[m.T(kept[k], i)];
+  return out;
+}
+
 TetMesh thin_tet(double height) {
   TetMesh m;
   m.V.resize(4, 3);

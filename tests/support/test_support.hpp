@@ -3,6 +3,7 @@
 #pragma once
 #include <dihedra/core/tet_mesh.hpp>
 
+#include <functional>
 #include <optional>
 #include <array>
 #include <string>
@@ -44,6 +45,9 @@ TetMesh ball_mesh(int n);
 TetMesh thin_tet(double height);
 /// A random positively oriented tet with vertices in [-1,1]^3 and volume bounded away from 0.
 TetMesh random_tet(unsigned seed);
+/// The tets of `m` whose centroid `keep` accepts, with only the vertices they use (numbered in
+/// the order the kept tets first use them): a generated mesh with a part cut away.
+TetMesh tets_with_centroid(const TetMesh& m, const std::function<bool(const Eigen::RowVector3d&)>& keep);
 
 /// For a benchmark's argument loop, an argument none of its options took: "--help" or "-h"
 /// prints `usage` and exits 0, another one starting with "-" names itself and exits 2; a

@@ -335,29 +335,8 @@ namespace {
 /// The L-shaped prism [0,2]x[0,1]x[0,1] u [0,1]x[1,2]x[0,1] (box_mesh of [0,2]^2 x [0,1] at
 /// 8 x 8 x 2 cells without the quarter x > 1, y > 1). Its edge on the line x = y = 1 is concave.
 TetMesh l_prism() {
-  const TetMesh box = apps::box_mesh(8, 8, 2, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2, 2, 1));
-  std::vector<Eigen::Vector4i> kept;
-  for (Eigen::Index t = 0; t < box.T.rows(); ++t) {
-    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
-    for (int k = 0; k < 4; ++k) c += box.V.row(box.T(t, k)) / 4;
-    if (!(c.x() > 1 && c.y() > 1)) kept.push_back(box.T.row(t).transpose());
-  }
-  std::vector<int> id(static_cast<std::size_t>(box.V.rows()), -1);
-  TetMesh m;
-  m.T.resize(static_cast<Eigen::Index>(kept.size()), 4);
-  std::vector<Eigen::RowVector3d> V;
-  for (std::size_t t = 0; t < kept.size(); ++t)
-    for (int k = 0; k < 4; ++k) {
-      int& v = id[static_cast<std::size_t>(kept[t][k])];
-      if (v < 0) {
-        v = static_cast<int>(V.size());
-        V.push_back(box.V.row(kept[t][k]));
-      }
-      m.T(static_cast<Eigen::Index>(t), k) = v;
-    }
-  m.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-  for (std::size_t v = 0; v < V.size(); ++v) m.V.row(static_cast<Eigen::Index>(v)) = V[v];
-  return m;
+  return test::tets_with_centroid(apps::box_mesh(8, 8, 2, Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2, 2, 1)),
+                                  [](const Eigen::RowVector3d& c) { return !(c.x() > 1 && c.y() > 1); });
 }
 } // namespace
 

@@ -46,27 +46,9 @@ void add_noise(format::AngleField& f, double degrees, unsigned seed) {
 
 // The cube grid without its central column of cells: a genus-1 mesh.
 TetMesh torus_mesh(int cells) {
-  const TetMesh cube = test::cube_mesh(cells, 0.2, 3);
-  std::vector<int> keep;
-  for (int t = 0; t < cube.T.rows(); ++t) {
-    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
-    for (int i = 0; i < 4; ++i) c += cube.V.row(cube.T(t, i)) / 4.0;
-    if (std::abs(c[0] - 0.5) > 0.2 || std::abs(c[1] - 0.5) > 0.2) keep.push_back(t);
-  }
-  // Keep only the vertices the remaining tets use.
-  std::vector<int> id(cube.V.rows(), -1);
-  int n = 0;
-  for (int t : keep)
-    for (int i = 0; i < 4; ++i)
-      if (id[cube.T(t, i)] < 0) id[cube.T(t, i)] = n++;
-  TetMesh m;
-  m.V.resize(n, 3);
-  for (int v = 0; v < cube.V.rows(); ++v)
-    if (id[v] >= 0) m.V.row(id[v]) = cube.V.row(v);
-  m.T.resize(keep.size(), 4);
-  for (size_t k = 0; k < keep.size(); ++k)
-    for (int i = 0; i < 4; ++i) m.T(k, i) = id[cube.T(keep[k], i)];
-  return m;
+  return test::tets_with_centroid(test::cube_mesh(cells, 0.2, 3), [](const Eigen::RowVector3d& c) {
+    return std::abs(c[0] - 0.5) > 0.2 || std::abs(c[1] - 0.5) > 0.2;
+  });
 }
 
 void check_round_trip(const TetMesh& m, const std::string& name) {
