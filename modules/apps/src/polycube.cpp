@@ -202,19 +202,23 @@ EdgeTurns chain_turns(const Surface& s, const Positions& V, const std::vector<in
   const int nf = static_cast<int>(lab.size());
   std::vector<Eigen::Vector3d> c(static_cast<std::size_t>(nf));
   for (int f = 0; f < nf; ++f) c[f] = (V.row(s.F(f, 0)) + V.row(s.F(f, 1)) + V.row(s.F(f, 2))).transpose() / 3;
-  // The boundary edges, each once (from its face of the smaller id), and per vertex its edges.
+  // The boundary edges, each once (from its face of the smaller id), their id at both of their
+  // (face, k), and per vertex its edges.
   std::vector<std::pair<int, int>> edges;
-  std::map<Key2, int> edge_of;
+  std::vector<std::array<int, 3>> id_at(static_cast<std::size_t>(nf), {-1, -1, -1});
   std::unordered_map<int, std::vector<int>> at_vertex;
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
       const int g = s.adj[f][k];
       if (g < f || P.of_face[g] == P.of_face[f]) continue;
       const int id = static_cast<int>(edges.size());
+      const int a = s.F(f, k), b = s.F(f, (k + 1) % 3);
       edges.push_back({f, k});
-      edge_of[key2(s.F(f, k), s.F(f, (k + 1) % 3))] = id;
-      at_vertex[s.F(f, k)].push_back(id);
-      at_vertex[s.F(f, (k + 1) % 3)].push_back(id);
+      id_at[f][k] = id;
+      for (int j = 0; j < 3; ++j)
+        if (key2(s.F(g, j), s.F(g, (j + 1) % 3)) == key2(a, b)) id_at[g][j] = id;
+      at_vertex[a].push_back(id);
+      at_vertex[b].push_back(id);
     }
   const auto pair_of = [&](int id) {
     const auto [f, k] = edges[static_cast<std::size_t>(id)];
@@ -234,8 +238,7 @@ EdgeTurns chain_turns(const Surface& s, const Positions& V, const std::vector<in
   EdgeTurns turn(static_cast<std::size_t>(nf), {0.0, 0.0, 0.0});
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k)
-      if (P.of_face[s.adj[f][k]] != P.of_face[f])
-        turn[f][k] = score[chains.find(edge_of.at(key2(s.F(f, k), s.F(f, (k + 1) % 3))))];
+      if (id_at[f][k] >= 0) turn[f][k] = score[chains.find(id_at[f][k])];
   return turn;
 }
 

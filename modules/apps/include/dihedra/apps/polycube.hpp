@@ -81,8 +81,8 @@ struct PolycubeReport {
   /// Patch-boundary edges that VPOS (the start of flattening) turns the other way: prescribed
   /// convex (pi/2) with their angle sum above pi + 0.25, or concave (3 pi/2) below pi - 0.25.
   /// Convexity is decided per chain (a connected run of a pair's boundary), so a run of a chain
-  /// that turns against the rest is one (horse_libigl_quad); flattening has to fold such an edge over, and on the
-  /// organic surfaces it did not converge where there were any.
+  /// that turns against the rest is one (horse_libigl_quad); flattening has to fold such an
+  /// edge over, and on the organic surfaces it did not converge where there were any.
   int n_turn_conflicts = 0;
   int n_absorb_passes = 0;  ///< absorb_turn_conflicts: passes that relabelled in VPOS and ran the set-up again
   /// Combinatorial corrections (Sec. 5.1): edges split because a tet had all four vertices on
