@@ -78,9 +78,9 @@ std::optional<GroupProblem> codebook_problem(const QuantizedAngles& g) {
   return std::nullopt;
 }
 
-/// The field rules of a placement group (codings 2 and 3, DAFQ.md 6.2 and 7.5).
+/// The field rules of a placement group (codings 2, 3 and 4, DAFQ.md 6.2 and 7.5).
 std::optional<GroupProblem> placement_problem(const QuantizedAngles& g, std::uint64_t n_tets) {
-  if (g.selection != AngleSelection::all) return GroupProblem{0, "a placement group (coding 2 or 3) must select every angle (selection 0)"};
+  if (g.selection != AngleSelection::all) return GroupProblem{0, "a placement group (coding 2, 3 or 4) must select every angle (selection 0)"};
   if (g.bits == 0) return GroupProblem{1, "a placement group needs bits >= 1"};
   if (g.context != 0) return GroupProblem{3, fmt::format("context {} must be 0 for placement coding", g.context)};
   if (g.omit_closing) return GroupProblem{4, "omit_closing must be 0 for placement coding"};
@@ -97,7 +97,7 @@ std::optional<GroupProblem> group_problem(const QuantizedAngles& g, std::uint64_
   if (sel > 2) return GroupProblem{0, fmt::format("selection {} is not 0 (all), 1 (interior edges) or 2 (boundary edges)", sel)};
   if (g.bits > kMaxIndexBits) return GroupProblem{1, fmt::format("bits {} exceeds {}", g.bits, kMaxIndexBits)};
   const auto coding = static_cast<unsigned>(g.coding);
-  if (coding > 3) return GroupProblem{2, fmt::format("coding {} is not 0 (packed), 1 (range), 2 or 3 (placement)", coding)};
+  if (coding > 4) return GroupProblem{2, fmt::format("coding {} is not 0 (packed), 1 (range), 2, 3 or 4 (placement)", coding)};
   if (is_placement(g.coding)) return placement_problem(g, n_tets);
   if (g.coding == IndexCoding::packed && g.context != 0)
     return GroupProblem{3, fmt::format("context {} must be 0 for packed indices", g.context)};
@@ -503,7 +503,9 @@ private:
     if (is_placement(g.coding) && major_ < 2)
       fail(at + 2, fmt::format("chunk {}: coding {} (placement) needs format version 2.x; this file says 1.x", tag, b[2]));
     if (g.coding == IndexCoding::placement_compact && major_ < 3)
-      fail(at + 2, fmt::format("chunk {}: coding 3 (compact placement) needs format version 3.0; this file says {}.x", tag, major_));
+      fail(at + 2, fmt::format("chunk {}: coding 3 (compact placement) needs format version 3.x or later; this file says {}.x", tag, major_));
+    if (g.coding == IndexCoding::placement_compact_seeds && major_ < 4)
+      fail(at + 2, fmt::format("chunk {}: coding 4 (compact placement and seeds) needs format version 4.x; this file says {}.x", tag, major_));
     return g;
   }
 
@@ -545,11 +547,12 @@ std::vector<double> placement_codebook(int bits) {
 }
 
 std::uint16_t required_major(const CompressedField& f) {
+  if (has_coding(f, IndexCoding::placement_compact_seeds)) return 4;
   return has_coding(f, IndexCoding::placement_compact) ? 3 : has_coding(f, IndexCoding::placement) ? 2 : 1;
 }
 
 std::uint16_t required_minor(const CompressedField& f) {
-  if (required_major(f) == 3) return 0;  // bnds and pmov predate 3.0
+  if (required_major(f) >= 3) return 0;  // bnds and pmov predate 3.0
   return !f.vertex_moves.empty() ? 2 : f.theta_bound ? 1 : 0;
 }
 

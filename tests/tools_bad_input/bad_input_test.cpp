@@ -239,7 +239,7 @@ std::vector<Row> make_table(const Fixture& f) {
     const std::string name = fmt::format("major{}.daf", major);
     add_for(rows, fields, fmt::format(".daf version {}.x", major), f.put(name, b), "version");
   }
-  for (const std::uint16_t major : {0, 4}) {  // .dafq: 1.x to 3.x are known
+  for (const std::uint16_t major : {0, 5}) {  // .dafq: 1.x to 4.x are known
     Bytes q = f.dafq_bytes;
     daf::set_u16(q, 8, major);
     fix_header_crc(q);

@@ -3,9 +3,11 @@
 // read with an independent decoder, truncation at every byte, every single-byte flip, damaged
 // streams behind a valid CRC, and the usual wrong inputs.
 #include "damage.hpp"
+#include "quantize_placement.hpp"
 #include "test_support.hpp"
 
 #include <dihedra/angles/summary.hpp>
+#include <dihedra/angles/topology.hpp>
 #include <dihedra/apps/quantize.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/format/compressed_field.hpp>
@@ -47,15 +49,27 @@ format::CompressedField sample_placed() {
   return q.file;
 }
 
-/// A field with coding 3 (3.0): placement at 2 bits of a strongly jittered cube, whose escapes
-/// and repair moves are coded as offsets in the stream.
+/// A field with coding 4 (4.0, the writer's default): placement at 2 bits of a strongly jittered
+/// cube, whose seeds, escapes and repair moves are coded as offsets in the stream.
 format::CompressedField sample_compact() {
   apps::QuantizeOptions o;
   o.bits = 2;
   o.placement = true;
   auto q = apps::quantize(angles::angle_field_of(test::cube_mesh(5, 0.35, 1)), o);
-  REQUIRE(q.file.groups[0].coding == format::IndexCoding::placement_compact);
+  REQUIRE(q.file.groups[0].coding == format::IndexCoding::placement_compact_seeds);
   return q.file;
+}
+
+/// The same field with coding 3 (3.0: raw seeds), which no tool writes any more but readers read.
+format::CompressedField sample_coding3() {
+  format::CompressedField f = sample_compact();
+  const TetMesh mesh = test::cube_mesh(5, 0.35, 1);
+  // The file lists the tets in the quantizer's coding order (same vertex ids): code those.
+  const TetIndices T = apps::dequantize(f, "mem").tets;
+  const angles::Topology topo = angles::build_topology(T, static_cast<int>(mesh.V.rows()));
+  f.groups[0] = apps::detail::encode_placement(T, topo, mesh.V, 2, apps::detail::PlacementForm::compact).group;
+  REQUIRE(f.groups[0].coding == format::IndexCoding::placement_compact);
+  return f;
 }
 
 Bytes to_bytes(const format::CompressedField& f) {
@@ -112,8 +126,8 @@ void require_equal(const format::CompressedField& a, const format::CompressedFie
 } // namespace
 
 TEST_CASE("dafq: write then read gives the same field and the same bytes") {
-  for (const int kind : {0, 1, 2, 3}) {
-    const format::CompressedField f = kind == 3 ? sample_compact() : kind == 2 ? sample_placed() : sample(kind == 1);
+  for (const int kind : {0, 1, 2, 3, 4}) {
+    const format::CompressedField f = kind == 4 ? sample_coding3() : kind == 3 ? sample_compact() : kind == 2 ? sample_placed() : sample(kind == 1);
     const Bytes bytes = to_bytes(f);
     const format::CompressedField back = from_bytes(bytes);
     require_equal(f, back);
@@ -155,7 +169,7 @@ TEST_CASE("dafq: header and chunks follow the byte tables of the spec") {
 }
 
 TEST_CASE("dafq: truncation at every byte is rejected") {
-  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed()), to_bytes(sample_compact())})
+  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed()), to_bytes(sample_compact()), to_bytes(sample_coding3())})
     for (std::size_t n = 0; n < good.size(); ++n) {
       const std::string m = error_of(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n)));
       CHECK_MESSAGE(m.find(n == 0 ? "empty input" : "truncated") != std::string::npos, "cut at " << n << ": " << m);
@@ -164,7 +178,7 @@ TEST_CASE("dafq: truncation at every byte is rejected") {
 
 TEST_CASE("dafq: every single byte flip is rejected") {
   int flips = 0;
-  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed()), to_bytes(sample_compact())})
+  for (const Bytes& good : {to_bytes(sample(true)), to_bytes(sample_placed()), to_bytes(sample_compact()), to_bytes(sample_coding3())})
   for (std::size_t i = 0; i < good.size(); ++i)
     for (const std::uint8_t mask : {0x01, 0x80, 0xFF}) {
       Bytes bad = good;
@@ -215,15 +229,11 @@ TEST_CASE("dafq: vertex moves (chunk pmov) follow their rules and reach the deco
   CHECK(error_of(bad).find("chunk pmov: count 3 does not match") != std::string::npos);
 }
 
-TEST_CASE("dafq: coding 3 (compact placement) is version 3.0 and carries its moves in its stream") {
-  const format::CompressedField f = sample_compact();
-  CHECK(f.vertex_moves.empty());
-  Bytes b = to_bytes(f);
-  CHECK(b[8] == 3);
-  CHECK(b[10] == 0);
-  // The same bytes saying 2.2 (END's header CRC mended): coding 3 is refused, naming the version.
-  b[8] = 2;
-  b[10] = 2;
+namespace {
+/// b saying version major.minor, with the header CRC in END mended (so only the version is wrong).
+Bytes with_version(Bytes b, std::uint8_t major, std::uint8_t minor) {
+  b[8] = major;
+  b[10] = minor;
   std::size_t at = 32;
   while (std::string(b.begin() + static_cast<std::ptrdiff_t>(at), b.begin() + static_cast<std::ptrdiff_t>(at + 4)) != "END ")
     at += 16 + u64_at(b, at + 8) + (8 - u64_at(b, at + 8) % 8) % 8;
@@ -232,13 +242,33 @@ TEST_CASE("dafq: coding 3 (compact placement) is version 3.0 and carries its mov
   };
   put_u32(at + 16, crc32(0, b.data(), 32));
   put_u32(at + 4, crc32(crc32(crc32(0, b.data() + at, 4), b.data() + at + 8, 8), b.data() + at + 16, 8));
-  CHECK(error_of(b).find("coding 3 (compact placement) needs format version 3.0; this file says 2.x") != std::string::npos);
-  format::CompressedField back = from_bytes(to_bytes(f));
+  return b;
+}
+} // namespace
+
+TEST_CASE("dafq: codings 3 and 4 (compact placement) are versions 3.0 and 4.0 and carry their moves in their stream") {
+  const format::CompressedField f4 = sample_compact(), f3 = sample_coding3();
+  CHECK(f4.vertex_moves.empty());
+  CHECK(f3.vertex_moves.empty());
+  const Bytes b4 = to_bytes(f4), b3 = to_bytes(f3);
+  CHECK(b4[8] == 4);
+  CHECK(b3[8] == 3);
+  CHECK(b4[10] == 0);
+  CHECK(b3[10] == 0);
+  // Compact seeds: the same mesh at the same bits in fewer bytes.
+  CHECK(b4.size() < b3.size());
+  // The same bytes saying an older version: the coding is refused, naming the version.
+  CHECK(error_of(with_version(b3, 2, 2)).find("coding 3 (compact placement) needs format version 3.x or later; this file says 2.x") != std::string::npos);
+  CHECK(error_of(with_version(b4, 3, 0)).find("coding 4 (compact placement and seeds) needs format version 4.x; this file says 3.x") != std::string::npos);
+  CHECK(error_of(with_version(b3, 4, 0)).empty());  // a 4.x reader reads coding 3 in a 4.0 file too
+  format::CompressedField back = from_bytes(b4);
   // validate(): moves in chunk pmov belong to coding 2 only.
   back.vertex_moves = {{1, {0.25, 0.5, 0.75}}};
   CHECK_THROWS_WITH_AS(format::validate(back, "mem"), doctest::Contains("coding 2"), InvalidInput);
-  // The writer keeps 2.x for a field that needs nothing of 3.0.
+  // The writer keeps the oldest major a field's codings need.
   CHECK(format::required_major(sample_placed()) == 2);
+  CHECK(format::required_major(f3) == 3);
+  CHECK(format::required_major(f4) == 4);
 }
 
 TEST_CASE("dafq: damaged streams behind valid CRCs are rejected") {
@@ -269,8 +299,8 @@ TEST_CASE("dafq: wrong inputs are named") {
   lf.erase(lf.begin() + 4);  // CR LF -> LF
   CHECK(error_of(lf).find("bad magic") != std::string::npos);
   Bytes future = good;
-  future[8] = 4;
-  CHECK(error_of(future).find("format version 4.0 is newer") != std::string::npos);
+  future[8] = 5;
+  CHECK(error_of(future).find("format version 5.0 is newer") != std::string::npos);
   Bytes flags = good;
   flags[12] = 1;
   CHECK(error_of(flags).find("reserved flags") != std::string::npos);

@@ -95,9 +95,8 @@ TEST_CASE("placement: the decoded field is consistent, positive and within a ste
     const apps::Quantized q = apps::quantize(field, placement(bits));
     CHECK(q.report.placement);
     const std::vector<std::uint8_t> bytes = bytes_of(q.file);
-    // Major 2 (placement, 2.0) unless vertices beyond the first tet needed coordinates (coding 3, 3.0).
-    const bool coordinates = q.report.n_raw_vertices > 4 || q.report.n_moved_vertices > 0;
-    CHECK(bytes[8] == (coordinates ? 3 : 2));
+    // Major 4: coding 4, the seeds after the first as compact coordinates too.
+    CHECK(bytes[8] == 4);
     format::AngleField decoded = decoded_from_bytes(q.file);
     REQUIRE(decoded.tets.rows() == mesh.T.rows());
     // The decoded angles are those of decoded positions: flattening finds nothing to correct.
@@ -156,14 +155,14 @@ TEST_CASE("placement: refused options and damaged streams") {
   std::stringstream s(std::string(old.begin(), old.end()));
   CHECK_THROWS_AS((void)format::read_compressed_field(s, "mem"), FormatError);
   // Every damaged byte of the stream: FormatError or a decode, never a crash or another error;
-  // also of a coding 3 stream (escapes and moves as offsets) of a strongly jittered cube.
+  // also of a coding 4 stream (seeds, escapes and moves as offsets) of a strongly jittered cube.
   const auto [rejected, trials] = test::damaged_decodes(good, [](format::CompressedField& f) -> auto& { return f.groups[0].stream; }, {0x01, 0x80});
   MESSAGE(rejected << " of " << trials << " damaged placement streams rejected");
   CHECK(rejected > trials / 2);
   const format::CompressedField compact = apps::quantize(angles::angle_field_of(test::cube_mesh(4, 0.35, 1)), placement(2)).file;
-  REQUIRE(compact.groups[0].coding == format::IndexCoding::placement_compact);
+  REQUIRE(compact.groups[0].coding == format::IndexCoding::placement_compact_seeds);
   const auto [rejected3, trials3] = test::damaged_decodes(compact, [](format::CompressedField& f) -> auto& { return f.groups[0].stream; }, {0x01, 0x80});
-  MESSAGE(rejected3 << " of " << trials3 << " damaged coding 3 streams rejected");
+  MESSAGE(rejected3 << " of " << trials3 << " damaged coding 4 streams rejected");
   CHECK(rejected3 > trials3 / 2);
   format::CompressedField bad = good;
   bad.groups[0].n_indices += 3;
@@ -218,7 +217,7 @@ TEST_CASE("placement repair: inverted tets are mended by moving few vertices, ev
 TEST_CASE("placement repair: coarse placement of a jittered cube decodes without inverted tets, in both forms") {
   // At 2 and 3 bits some vertices of a strongly jittered cube have no position that keeps their
   // tets positive; the repair mends them. Raw coordinates carry the moves in chunk pmov (2.2);
-  // compact coordinates (the default, coding 3, 3.0) as offsets at the end of the stream, which
+  // compact coordinates (the default, coding 4, 4.0) as offsets at the end of the stream, which
   // costs fewer bits and decodes as positive.
   int repaired = 0;
   for (const unsigned seed : {1u, 2u, 3u})
@@ -236,10 +235,9 @@ TEST_CASE("placement repair: coarse placement of a jittered cube decodes without
         CHECK(angles::tet_quality(*decoded.positions, decoded.tets).n_inverted == 0);
         CHECK(wound_once(decoded.tets, *decoded.positions));
       }
-      const bool coordinates = qr.report.n_raw_vertices > 4 || qr.report.n_moved_vertices > 0;
       CHECK(qc.file.vertex_moves.empty());
-      CHECK(bytes_of(qc.file)[8] == (coordinates ? 3 : 2));
-      if (coordinates) CHECK(qc.report.geometry_bpv < qr.report.geometry_bpv);
+      CHECK(bytes_of(qc.file)[8] == 4);
+      CHECK(qc.report.geometry_bpv < qr.report.geometry_bpv);
       MESSAGE("seed " << seed << ", " << bits << " bits: " << qr.report.n_raw_vertices << " raw, " << qr.report.n_moved_vertices
                       << " moved; geometry " << qr.report.geometry_bpv << " bits/vertex raw, " << qc.report.geometry_bpv << " compact");
       if (qr.report.n_moved_vertices == 0) continue;
@@ -252,24 +250,28 @@ TEST_CASE("placement repair: coarse placement of a jittered cube decodes without
 }
 
 TEST_CASE("placement compact coordinates: the decoder gets the encoder's positions bit for bit") {
-  // The encoder runs the decoder's arithmetic, escapes and moves included: what it reports as
-  // decoded is what decode_placement computes from the stream alone.
+  // The encoder runs the decoder's arithmetic, escapes, moves and (coding 4) seeds included: what
+  // it reports as decoded is what decode_placement computes from the stream alone. Coding 3 is
+  // written by no tool any more but still read (3.0 files).
+  using apps::detail::PlacementForm;
   int compact = 0;
-  for (const unsigned seed : {1u, 2u, 3u})
-    for (const int bits : {2, 3, 5}) {
-      const TetMesh mesh = test::cube_mesh(5, 0.35, seed);
-      const angles::Topology topo = angles::build_topology(mesh.T, static_cast<int>(mesh.V.rows()));
-      apps::detail::PlacementStats stats;
-      const apps::detail::PlacementCode code = apps::detail::encode_placement(mesh.T, topo, mesh.V, bits, true, &stats);
-      CHECK(code.moves.empty());
-      const Positions P = apps::detail::decode_placement(code.group, mesh.T, topo, "mem");
-      CHECK(P == stats.decoded);
-      CHECK(angles::tet_quality(P, mesh.T).n_inverted == 0);
-      if (code.group.coding != format::IndexCoding::placement_compact) continue;
-      ++compact;
-      // Each coordinate is within its level's step of what the raw form sends: the vertex error
-      // stays within a quantization step of the source, as with raw coordinates.
-      CHECK(vertex_error(P, mesh.V) < std::numbers::pi / (1 << bits) / 5);
-    }
-  CHECK(compact > 0);
+  for (const PlacementForm form : {PlacementForm::compact, PlacementForm::compact_seeds})
+    for (const unsigned seed : {1u, 2u, 3u})
+      for (const int bits : {2, 3, 5}) {
+        const TetMesh mesh = test::cube_mesh(5, 0.35, seed);
+        const angles::Topology topo = angles::build_topology(mesh.T, static_cast<int>(mesh.V.rows()));
+        apps::detail::PlacementStats stats;
+        const apps::detail::PlacementCode code = apps::detail::encode_placement(mesh.T, topo, mesh.V, bits, form, &stats);
+        CHECK(code.moves.empty());
+        const Positions P = apps::detail::decode_placement(code.group, mesh.T, topo, "mem");
+        CHECK(P == stats.decoded);
+        CHECK(angles::tet_quality(P, mesh.T).n_inverted == 0);
+        if (form == PlacementForm::compact_seeds) CHECK(code.group.coding == format::IndexCoding::placement_compact_seeds);
+        if (!format::has_compact_coordinates(code.group.coding)) continue;
+        ++compact;
+        // Each coordinate is within its level's step of what the raw form sends: the vertex error
+        // stays within a quantization step of the source, as with raw coordinates.
+        CHECK(vertex_error(P, mesh.V) < std::numbers::pi / (1 << bits) / 5);
+      }
+  CHECK(compact > 9);
 }

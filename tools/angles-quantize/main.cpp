@@ -107,11 +107,11 @@ int main(int argc, char** argv) {
           {"auto", apps::TetOrdering::automatic}, {"keep", apps::TetOrdering::keep}, {"traversal", apps::TetOrdering::traversal}}))
       ->default_str("auto");
   app.add_flag("--placement", opt.placement,
-               "placement coding (.dafq 2.0, needs vpos): per added vertex only the 3 angles on the face it is glued by, "
+               "placement coding (.dafq 4.0, or 2.x with --raw-coordinates; needs vpos): per added vertex only the 3 angles on the face it is glued by, "
                "range coded; the other angles follow from the constraints. --bits sets the codebook (2^bits samples over (0, pi))");
   app.add_flag("--raw-coordinates", opt.raw_coordinates,
-               "with --placement: send escaped vertices and the repair's moves as raw f64 (coding 2 and chunk pmov, .dafq 2.2) "
-               "instead of quantized offsets from predicted positions (coding 3, .dafq 2.3)");
+               "with --placement: send the seed tets, escaped vertices and the repair's moves as raw f64 (coding 2 and chunk pmov, .dafq 2.2) "
+               "instead of quantized offsets from predicted positions (coding 4, .dafq 4.0)");
   app.add_option("--stats", stats_path, "write a JSON summary (bits per vertex, errors)");
   return cli::run(app, argc, argv, [&] {
     if (decode) {

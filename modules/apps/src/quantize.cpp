@@ -354,7 +354,8 @@ Quantized encode_placed(const format::AngleField& field, const QuantizeOptions& 
   format::CompressedField& f = out.file;
   f = container_of(field);
   detail::PlacementStats stats;
-  detail::PlacementCode code = detail::encode_placement(field.tets, topo, *field.positions, o.bits, !o.raw_coordinates, &stats);
+  detail::PlacementCode code = detail::encode_placement(field.tets, topo, *field.positions, o.bits,
+                                                          o.raw_coordinates ? detail::PlacementForm::raw : detail::PlacementForm::compact_seeds, &stats);
   f.groups.push_back(std::move(code.group));
   f.vertex_moves = std::move(code.moves);
   const Positions& decoded_positions = stats.decoded;  // the encoder ran the decoder's arithmetic

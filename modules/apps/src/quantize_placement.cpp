@@ -379,6 +379,32 @@ double move_scale(const TetIndices& T, const VertexTets& vertex_tets, const Posi
 /// that one codebook step of the angles moves a vertex by, so the coordinates add little error.
 std::uint32_t first_level(int bits) { return static_cast<std::uint32_t>(std::min(bits + 2, 30)); }
 
+/// Coding 4's seeds (DAFQ.md 7.5.2): the first new vertex of a component's first tet raw, the
+/// others compact around it, on a grid whose scale 2^e (e coded once per seed tet) is the power
+/// of two nearest the mean distance of the others from the first. A seed tet costs about 260
+/// bits instead of 768: on bar_ipc_186 (86 vertices) 4.5 of its 24 bits per vertex.
+struct SeedModels {
+  IntegerModel exponent;
+  CoordinateModels coordinates;
+};
+constexpr int kMinSeedExponent = -1022, kMaxSeedExponent = 1023;  // 2^e a normal binary64
+
+int seed_exponent(const Positions& V, const TetIndices& T, int t, const std::vector<int>& open) {
+  const Vec first = V.row(T(t, open[0])).transpose();
+  double sum = 0;
+  for (std::size_t i = 1; i < open.size(); ++i) sum += (V.row(T(t, open[i])).transpose() - first).norm();
+  const double mean = sum / static_cast<double>(open.size() - 1);
+  if (!(mean > 0) || !std::isfinite(mean)) return 0;
+  return std::clamp(static_cast<int>(std::lround(std::log2(mean))), kMinSeedExponent, kMaxSeedExponent);
+}
+
+int decode_seed_exponent(RangeDecoder& d, SeedModels& m, const std::string& what) {
+  const std::int64_t e = unzigzag(m.exponent.decode(d));
+  if (e < kMinSeedExponent || e > kMaxSeedExponent)
+    throw FormatError(fmt::format("{}: seed scale exponent {} is outside {}..{} (damaged stream)", what, e, kMinSeedExponent, kMaxSeedExponent));
+  return static_cast<int>(e);
+}
+
 /// Coding 3's tail: the repair's `moves` (ascending ids) of `decoded` to `repaired`, each vertex as
 /// the gap to the previous id and its offset from its decoded position, at the coarsest level
 /// that keeps every tet of the vertex at least half as positive as the repair left it (or at
@@ -513,31 +539,68 @@ std::optional<Eigen::Vector3d> apex_from_angles(const std::array<Eigen::Vector3d
   return x;
 }
 
-PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo, const Positions& V, int bits, bool compact,
+/// The new vertices `open` of seed tet t: raw, or (coding 4, `compact`) the first raw and the
+/// others compact around it (DAFQ.md 7.5.2), each at the coarsest level that leaves no more of
+/// its tets inverted, now or with the vertices still unknown at their source positions, than
+/// the unrounded position.
+void encode_seeds(RangeEncoder& e, SeedModels& m, Placer& placer, const TetIndices& T, const Positions& V, int t,
+                  const std::vector<int>& open, int bits, bool compact) {
+  const Vec first = V.row(T(t, open[0])).transpose();
+  encode_raw(e, first);
+  placer.place(T(t, open[0]), first);
+  const int exponent = compact ? seed_exponent(V, T, t, open) : 0;
+  if (compact) m.exponent.encode(e, zigzag(exponent));
+  for (std::size_t i = 1; i < open.size(); ++i) {
+    const int v = T(t, open[i]);
+    Vec x = V.row(v).transpose();
+    if (compact) {
+      const auto violations = placer.violations(v, x);
+      const int lookahead = placer.lookahead_inverted(v, x);
+      x = encode_coordinates(e, m.coordinates, x, first, std::ldexp(1.0, exponent), first_level(bits), [&](const Vec& y) {
+        return placer.violations(v, y) <= violations && placer.lookahead_inverted(v, y) <= lookahead;
+      });
+    } else {
+      encode_raw(e, x);
+    }
+    placer.place(v, x);
+  }
+}
+
+void decode_seeds(RangeDecoder& d, SeedModels& m, Placer& placer, const TetIndices& T, int t, const std::vector<int>& open,
+                  bool compact, const std::string& what) {
+  const Vec first = decode_raw(d, what);
+  placer.place(T(t, open[0]), first);
+  const double scale = compact ? std::ldexp(1.0, decode_seed_exponent(d, m, what)) : 0.0;
+  for (std::size_t i = 1; i < open.size(); ++i)
+    placer.place(T(t, open[i]), compact ? decode_coordinates(d, m.coordinates, first, scale, what) : decode_raw(d, what));
+}
+
+PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo, const Positions& V, int bits, PlacementForm form,
                                PlacementStats* stats) {
+  const bool compact = form != PlacementForm::raw, compact_seeds = form == PlacementForm::compact_seeds;
   if (bits < 1 || bits > format::kMaxIndexBits) throw InvalidInput(fmt::format("quantize: placement needs bits in 1..16 (got {})", bits));
   format::QuantizedAngles g;
   g.selection = format::AngleSelection::all;
   g.bits = static_cast<std::uint8_t>(bits);
-  g.coding = compact ? format::IndexCoding::placement_compact : format::IndexCoding::placement;
+  g.coding = compact_seeds ? format::IndexCoding::placement_compact_seeds
+              : compact    ? format::IndexCoding::placement_compact
+                           : format::IndexCoding::placement;
   g.codebook = format::placement_codebook(bits);
   Placer placer(T, topo, g.codebook);
   placer.set_angle_floors(angle_floors(T, V));
   placer.set_preview(&V);
   PlacementModels models(bits);
   CoordinateModels escapes;
+  SeedModels seeds;
   RangeEncoder enc;
   PlacementStats s;
   double squared_error = 0;
   for (const int t : coding_order(T, topo).source) {
     const std::vector<int> open = placer.unknown(t);
     if (open.empty()) continue;
-    if (open.size() > 1) {  // the first tet of a component: its new vertices raw
-      for (const int i : open) {
-        encode_raw(enc, V.row(T(t, i)).transpose());
-        placer.place(T(t, i), V.row(T(t, i)).transpose());
-        ++s.n_seed_vertices;
-      }
+    if (open.size() > 1) {  // the first tet of a component: its new vertices raw (coding 4: the first)
+      encode_seeds(enc, seeds, placer, T, V, t, open, bits, compact_seeds);
+      s.n_seed_vertices += open.size();
       continue;
     }
     const int j = open[0], v = T(t, j);
@@ -580,10 +643,10 @@ PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo
   Positions repaired = s.decoded;
   code.moves = repair_placement(T, topo, V, repaired, &s.repair_fell_back);
   s.n_moved = code.moves.size();
-  if (compact && (s.n_escaped > 0 || s.n_moved > 0)) {  // the moves go at the end of the stream
+  if (compact_seeds || (compact && (s.n_escaped > 0 || s.n_moved > 0))) {  // the moves go at the end of the stream
     s.decoded = encode_moves(enc, T, s.decoded, repaired, code.moves, bits);
     code.moves.clear();
-  } else {  // without escapes coding 2's stream is the same, and 2.x readers read it
+  } else {  // coding 3 without escapes and moves: coding 2's stream is the same, and 2.x readers read it
     g.coding = format::IndexCoding::placement;
     s.decoded = std::move(repaired);
   }
@@ -617,16 +680,18 @@ Positions decode_placement(const format::QuantizedAngles& g, const TetIndices& T
                            const std::string& what) {
   const std::vector<double>& codebook = g.codebook;
   Placer placer(T, topo, codebook);
-  const bool compact = g.coding == format::IndexCoding::placement_compact;
+  const bool compact = format::has_compact_coordinates(g.coding);
+  const bool compact_seeds = g.coding == format::IndexCoding::placement_compact_seeds;
   PlacementModels models(g.bits);
   CoordinateModels escapes;
+  SeedModels seeds;
   RangeDecoder dec(g.stream.data(), g.stream.size(), what);
   std::uint64_t n_indices = 0;
   for (const int t : coding_order(T, topo).source) {
     const std::vector<int> open = placer.unknown(t);
     if (open.empty()) continue;
     if (open.size() > 1) {
-      for (const int i : open) placer.place(T(t, i), decode_raw(dec, what));
+      decode_seeds(dec, seeds, placer, T, t, open, compact_seeds, what);
       continue;
     }
     const int j = open[0], v = T(t, j);

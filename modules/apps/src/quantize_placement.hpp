@@ -58,12 +58,15 @@ struct PlacementCode {
 /// source position (closed loop: the encoder runs the decoder, so errors do not accumulate).
 /// Where a vertex had no candidate and its raw position still leaves tets inverted, the repair
 /// moves vertices around them until no decoded tet is inverted (see repair_placement).
-/// `compact` (coding 3, .dafq 3.0): escaped vertices and moves are coded as quantized offsets
-/// from positions the decoder predicts, the moves at the end of the stream (PlacementCode::moves
-/// stays empty); when there are neither, the group is coding 2, the same stream. Else (coding 2)
-/// they are raw f64 and the moves go to chunk pmov.
+/// `form` compact (coding 3, .dafq 3.0): escaped vertices and moves are coded as quantized
+/// offsets from positions the decoder predicts, the moves at the end of the stream
+/// (PlacementCode::moves stays empty); when there are neither, the group is coding 2, the same
+/// stream. compact_seeds (coding 4, .dafq 4.0): so are the seed vertices after the first of each
+/// component's first tet (192 raw bits each otherwise: most of a small mesh's file). raw
+/// (coding 2): raw f64 coordinates, the moves in chunk pmov.
+enum class PlacementForm { raw, compact, compact_seeds };
 [[nodiscard]] PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topology,
-                                                       const Positions& V, int bits, bool compact,
+                                                       const Positions& V, int bits, PlacementForm form,
                                                        PlacementStats* stats = nullptr);
 
 /// The repair after placement (DAFQ.md 6.4, informative): flatten::repair_tangles of the

@@ -17,8 +17,9 @@ namespace dihedra::format {
 /// The newest version this code reads and writes. A field written with 1.0 features only
 /// (codings 0 and 1) is written as 1.x, so that 1.x readers still read it (DAFQ.md 11); minor 1
 /// adds the ancillary chunk bnds, minor 2 (placement only) the ancillary chunk pmov. Major 3 adds
-/// coding 3 (placement with compact coordinates); a field without it is written as 2.x or 1.x.
-inline constexpr std::uint16_t kCompressedFieldMajor = 3;
+/// coding 3 (placement with compact coordinates), major 4 coding 4 (compact seeds too); a field
+/// is written with the oldest major its codings need.
+inline constexpr std::uint16_t kCompressedFieldMajor = 4;
 inline constexpr std::uint16_t kCompressedFieldMinor = 0;
 
 /// Which angles a quantized group codes (field `selection` of chunk QANG).
@@ -36,11 +37,20 @@ enum class IndexCoding : std::uint8_t {
   /// (3.0) placement whose escaped vertices and repair moves are coded as quantized offsets from
   /// positions the decoder predicts, the moves at the end of the stream (DAFQ.md 7.5, 7.6)
   placement_compact = 3,
+  /// (4.0) coding 3 whose seed vertices (the first tet of each component) after the first are
+  /// compact coordinates around it too, instead of 192 raw bits each (DAFQ.md 7.5.2)
+  placement_compact_seeds = 4,
 };
 
-/// Whether `coding` is one of the placement codings (2 or 3): the same traversal and angles.
+/// Whether `coding` is one of the placement codings (2, 3 or 4): the same traversal and angles.
 inline bool is_placement(IndexCoding coding) {
-  return coding == IndexCoding::placement || coding == IndexCoding::placement_compact;
+  return coding == IndexCoding::placement || coding == IndexCoding::placement_compact ||
+         coding == IndexCoding::placement_compact_seeds;
+}
+
+/// Whether a placement `coding` codes escapes and moves as compact coordinates (3 and 4).
+inline bool has_compact_coordinates(IndexCoding coding) {
+  return coding == IndexCoding::placement_compact || coding == IndexCoding::placement_compact_seeds;
 }
 
 /// One QANG chunk: a codebook and the indices of the angles it codes.

@@ -78,9 +78,10 @@ struct QuantizeOptions {
   /// (2^bits samples evenly over (0, pi)); the encoder picks, of the indices around the source
   /// angles, those that keep every tet positive and put the vertex nearest to its source.
   bool placement = false;
-  /// Placement only: send escaped vertices and the repair's moves as raw f64 coordinates (coding
-  /// 2 with chunk pmov, .dafq 2.2) instead of quantized offsets from predicted positions (coding
-  /// 3, .dafq 2.3, the default): for readers of 2.2, and to measure what the offsets save.
+  /// Placement only: send the seed tets, escaped vertices and the repair's moves as raw f64
+  /// coordinates (coding 2 with chunk pmov, .dafq 2.2) instead of quantized offsets from
+  /// predicted positions (coding 4, .dafq 4.0, the default): for readers of 2.2, and to measure
+  /// what the offsets save.
   bool raw_coordinates = false;
 };
 
