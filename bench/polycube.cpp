@@ -15,8 +15,13 @@
 // --deformed-angles flattens towards the deformed start's angles (PolycubeOptions::deformed_angles).
 // --absorb-turn-conflicts relabels where a patch boundary turns against its pair (PolycubeOptions::absorb_turn_conflicts).
 // --snap-patches holds every patch on its plane after reconstruction (reconstruct::Options::snap_patches).
+// --untangle mends the tets a field that did not flatten leaves inverted (reconstruct::Options::untangle;
+// with --snap-patches the snapped result is untangled with its boundary held); the row's note says
+// how many were inverted before and how many vertices moved.
+// Flattening stops when TetGen, the set-up and flattening have taken the budget (--timeout less
+// 15 s); the iterate reached is reconstructed, as `angles-flatten --time-limit --best-effort` does.
 // Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--free-deformation-steps N]
-//                 [--deformed-angles] [--absorb-turn-conflicts] [--snap-patches]
+//                 [--deformed-angles] [--absorb-turn-conflicts] [--snap-patches] [--untangle]
 //                 [--no-dataset] [--no-spheres]
 //                 [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
@@ -57,11 +62,9 @@ struct Row {
   /// What the speed costs: rms change of the angles by flattening (the distance to the input,
   /// SOLVER.md), smallest and largest dihedral angle of the result.
   double rms_change_deg = 0, min_deg = 0, max_deg = 0;
+  bool time_limit_reached = false;
+  int inverted_before_untangle = -1, untangle_moved = 0;  ///< --untangle
   char error[160] = {};
-};
-
-struct OutOfTime {
-  double violation;
 };
 
 bool g_edit_only = false;  ///< --edit-only
@@ -72,11 +75,12 @@ int g_deformation_steps = -1;  ///< --deformation-steps N: the start deformation
 bool g_deformed_angles = false;  ///< --deformed-angles: flatten towards the deformed start's angles
 bool g_absorb = false;  ///< --absorb-turn-conflicts: PolycubeOptions::absorb_turn_conflicts
 bool g_snap = false;  ///< --snap-patches: reconstruct::Options::snap_patches
+bool g_untangle = false;  ///< --untangle: reconstruct::Options::untangle
 int g_free_steps = -1;         ///< --free-deformation-steps N: the label-free deformation's steps (0: labels from the source)
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
 /// stops (OutOfTime, reported in the row) when TetGen, the set-up and flattening have taken
-/// `budget` seconds.
+/// `budget` seconds; the iterate reached is reconstructed.
 Row run(const std::string& path, long target_tets, double budget) {
   Row r;
   const auto t0 = Clock::now();
@@ -116,31 +120,29 @@ Row run(const std::string& path, long target_tets, double budget) {
   dihedra::flatten::Options fo;
   fo.immersion = dihedra::reconstruct::positions_for_flattening;
   fo.relax_bounds = g_relax;
-  const double flatten_budget = budget - r.t_tetgen - r.t_edit;
-  fo.on_progress = [flatten_budget](const dihedra::flatten::Progress& p) {
+  fo.max_seconds = std::max(1.0, budget - r.t_tetgen - r.t_edit);
+  fo.on_progress = [](const dihedra::flatten::Progress& p) {
     if (g_verbose && p.iteration % 10 == 0)
       fmt::print(stderr, "  phase {} it {:4} {:7.2f} s E {:.4e} max violation {:.2e}\n", p.phase, p.iteration, p.seconds, p.energy,
                  p.max_violation);
-    if (p.seconds > flatten_budget) throw OutOfTime{p.max_violation};
   };
-  dihedra::flatten::Report fl;
-  try {
-    fl = dihedra::flatten::flatten(field, fo);
-    if (g_verbose)
-      for (const auto& n : fl.notes) std::fprintf(stderr, "  note: %s\n", n.c_str());
-  } catch (const OutOfTime& stop) {
-    r.t_flatten = since(t);
-    std::snprintf(r.error, sizeof r.error, "flatten stopped after %.0f s, max violation %.1e", r.t_flatten, stop.violation);
-    return r;
-  }
+  const dihedra::flatten::Report fl = dihedra::flatten::flatten(field, fo);
+  if (g_verbose)
+    for (const auto& n : fl.notes) std::fprintf(stderr, "  note: %s\n", n.c_str());
   r.t_flatten = since(t);
+  r.time_limit_reached = fl.time_limit_reached;
   r.converged = fl.converged;
   r.iterations = fl.iterations;
   r.violation = std::max(fl.violations.max_equality(), fl.violations.max_inequality());
   t = Clock::now();
   dihedra::reconstruct::Options ro;
   ro.snap_patches = g_snap;
+  ro.untangle = g_untangle;
   const auto rec = dihedra::reconstruct::reconstruct(field, ro);
+  if (g_untangle) {
+    r.inverted_before_untangle = rec.report.n_inverted_before_untangle;
+    r.untangle_moved = rec.report.n_untangle_moved + (rec.report.snapped ? rec.report.n_untangle_moved_snapped : 0);
+  }
   r.t_reconstruct = since(t);
   if (g_snap && g_verbose)
     fmt::print(stderr, "  snap: {}, largest move {:.2e} of the diagonal, {} inverted before, {} snapped\n",
@@ -169,7 +171,7 @@ bool run_isolated(const std::string& path, long target, int timeout, Row& row) {
       [&] {
         Row r;
         try {
-          r = run(path, target, timeout - 15.0);
+          r = run(path, target, timeout - 15.0 - (g_untangle ? 0.1 * timeout : 0.0));  // room for reconstruction (and untangling)
         } catch (const std::exception& e) {
           std::snprintf(r.error, sizeof r.error, "%s", e.what());
         }
@@ -197,10 +199,12 @@ void print(const std::string& name, const Row& r) {
       fmt::print("{:<28} {}\n", name, r.error);
     return;
   }
-  fmt::print("{:<28} {:>5} {:>7} {:>3}({:>2}) {:>7.2f} {:>7.2f} {:>8.2f} {:>7.2f} {:>7.2f} {:>7.2f} {:>5} {:>5} {:>8} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1e} {:>7.3f} {:>6.2f} {:>6.2f}{}\n",
+  fmt::print("{:<28} {:>5} {:>7} {:>3}({:>2}) {:>7.2f} {:>7.2f} {:>8.2f} {:>7.2f} {:>7.2f} {:>7.2f} {:>5} {:>5} {:>8} {:>10.2e} {:>10.2e} {:>10.2e} {:>9.1e} {:>7.3f} {:>6.2f} {:>6.2f}{}{}{}\n",
              name, r.genus, r.tets, r.patches, r.invalid_patches, r.t_tetgen, r.t_edit, r.t_flatten, r.t_reconstruct,
              r.t_total, r.cpu, r.iterations, r.converged ? "yes" : "no", r.inverted, r.dev_max, r.dev_mean, r.flat_vs_recon, r.violation,
-             r.rms_change_deg, r.min_deg, r.max_deg, r.genus > 0 ? "  local injectivity not guaranteed" : "");
+             r.rms_change_deg, r.min_deg, r.max_deg, r.genus > 0 ? "  local injectivity not guaranteed" : "",
+             r.time_limit_reached ? "  flatten: time limit" : "",
+             (r.inverted_before_untangle > 0 || r.untangle_moved > 0) ? fmt::format("  untangled: {} inverted before, {} vertices moved", r.inverted_before_untangle, r.untangle_moved) : "");
   std::fflush(stdout);
 }
 } // namespace
@@ -223,6 +227,7 @@ int main(int argc, char** argv) {
       g_free_steps = static_cast<int>(dihedra::test::bench_option_value(argv, i, true));
     else if (!std::strcmp(argv[i], "--deformed-angles")) g_deformed_angles = true;
     else if (!std::strcmp(argv[i], "--snap-patches")) g_snap = true;
+    else if (!std::strcmp(argv[i], "--untangle")) g_untangle = true;
     else if (!std::strcmp(argv[i], "--absorb-turn-conflicts")) g_absorb = true;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;

@@ -159,11 +159,8 @@ TEST_CASE("reconstruct: too few fixed vertices is an input error") {
   CHECK_THROWS_AS((void)rec::reconstruct(f), InvalidInput);
 }
 
-// A jittered box's field with 1 deg of angle noise and each boundary face labelled by the
-// nearest axis of its normal.
-format::AngleField labelled_noisy_box(const TetMesh& m) {
-  format::AngleField f = field_of(m);
-  add_noise(f, 1.0, 5);
+// Each boundary face of m labelled by the nearest axis of its normal in m.
+void label_by_nearest_axis(format::AngleField& f, const TetMesh& m) {
   const TriIndices F = boundary_faces(m.T, nullptr);
   for (int i = 0; i < F.rows(); ++i) {
     const Eigen::Vector3d a = m.V.row(F(i, 0)), b = m.V.row(F(i, 1)), c = m.V.row(F(i, 2));
@@ -172,6 +169,14 @@ format::AngleField labelled_noisy_box(const TetMesh& m) {
     n.cwiseAbs().maxCoeff(&axis);
     f.face_labels.push_back({F(i, 0), F(i, 2), F(i, 1), 2 * axis + (n[axis] < 0 ? 1 : 0)});  // any vertex order
   }
+}
+
+// A jittered box's field with 1 deg of angle noise and each boundary face labelled by the
+// nearest axis of its normal.
+format::AngleField labelled_noisy_box(const TetMesh& m) {
+  format::AngleField f = field_of(m);
+  add_noise(f, 1.0, 5);
+  label_by_nearest_axis(f, m);
   return f;
 }
 
@@ -297,4 +302,29 @@ TEST_CASE("reconstruct: --untangle mends the inverted tets of an inconsistent fi
   // A consistent field has nothing to mend.
   const reconstruct::Result clean = reconstruct::reconstruct(field_of(test::cube_mesh(6, 0.2, 5)), o);
   CHECK(clean.report.n_untangle_moved == 0);
+}
+
+TEST_CASE("reconstruct: snap_patches with untangle holds the labelled boundary and mends the tets inside") {
+  // The folded cube of the previous case, its boundary labelled by the nearest axes: the gluing
+  // folds around the pushed vertex. Snapped alone, the patches lie on their planes but the fold
+  // stays; with untangle the snapped result is mended with every labelled vertex held, so the
+  // normals stay on their axes (flatness 0) and no tet is inverted.
+  TetMesh folded = test::cube_mesh(6, 0.2, 5);
+  folded.V.row(171) += Eigen::RowVector3d(0.22, 0.2, 0.18);
+  format::AngleField field = field_of(folded, false);
+  label_by_nearest_axis(field, folded);
+  rec::Options snap;
+  snap.snap_patches = true;
+  const rec::Result snapped = rec::reconstruct(field, snap);
+  REQUIRE(snapped.report.n_inverted > 0);
+  snap.untangle = true;
+  const rec::Result mended = rec::reconstruct(field, snap);
+  REQUIRE(mended.report.snapped);
+  CHECK(mended.report.n_inverted == 0);
+  CHECK(mended.report.n_inverted_snapped == 0);
+  CHECK(mended.report.n_untangle_moved_snapped > 0);
+  CHECK(flatness(field, mended.V) == 0.0);
+  // Only interior vertices moved: the labelled ones are where the snap put them.
+  for (const auto& l : field.face_labels)
+    for (const int v : {l.a, l.b, l.c}) CHECK(mended.V.row(v) == snapped.V.row(v));
 }

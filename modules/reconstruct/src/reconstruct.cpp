@@ -193,23 +193,35 @@ void angle_errors(const format::AngleField& field, const Positions& V, Report& r
   r.max_angle_error_deg = diff.size() ? diff.maxCoeff() : 0.0;
   r.rms_angle_error_deg = diff.size() ? std::sqrt(diff.square().mean()) : 0.0;
 }
-/// Options::untangle: repair the tangles of V in place, V its own reference, FIXV vertices kept.
-void untangle_result(const format::AngleField& field, Positions& V, Report& rep) {
+/// Options::untangle: repair the tangles of V in place, V its own reference, FIXV vertices kept
+/// and, with `keep_labelled`, the vertices of the labelled boundary triangles (PLAB) too.
+flatten::RepairOutcome untangle_positions(const format::AngleField& field, Positions& V, bool keep_labelled) {
   const angles::Topology topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
   std::vector<char> fixed(static_cast<std::size_t>(field.n_vertices), 0);
   for (const auto& f : field.fixed_vertices) fixed[static_cast<std::size_t>(f.vertex)] = 1;
+  if (keep_labelled)
+    for (const auto& l : field.face_labels) fixed[l.a] = fixed[l.b] = fixed[l.c] = 1;
   flatten::RepairSettings settings;
   settings.fixed = &fixed;
   const Positions reference = V;
-  const flatten::RepairOutcome r = flatten::repair_tangles(field.tets, topo, reference, V, settings);
+  return flatten::repair_tangles(field.tets, topo, reference, V, settings);
+}
+
+void untangle_result(const format::AngleField& field, Positions& V, Report& rep) {
+  const flatten::RepairOutcome r = untangle_positions(field, V, false);
   rep.n_untangle_moved = r.n_moved;
   rep.untangle_incomplete = !r.repaired;
 }
 
 // Options::snap_patches, on the placed result (the snap is invariant to translation and scale,
-// and placement does not rotate a polycube): kept when it inverts no more tets.
+// and placement does not rotate a polycube): kept when it inverts no more tets. With
+// Options::untangle, the snapped result is untangled with its labelled boundary held (so its
+// normals stay on their axes; the untangling of Sec. 5.4 with a fixed boundary) before the
+// comparison with V (untangled with its boundary free): a field that did not quite flatten
+// leaves a few tets that the snap inverts, and those mostly have interior vertices to move.
 void snap_result(const std::vector<SparseMatrix>& normal, const std::vector<LabelledFace>& labels, const Compact& c,
-                 const TetIndices& T, Positions& V, Report& rep) {
+                 const format::AngleField& field, bool untangle, Positions& V, Report& rep) {
+  const TetIndices& T = field.tets;
   Coordinates x(static_cast<Eigen::Index>(c.original.size()), 3);
   for (Eigen::Index i = 0; i < x.rows(); ++i) x.row(i) = V.row(c.original[static_cast<std::size_t>(i)]);
   const double diagonal = (x.colwise().maxCoeff() - x.colwise().minCoeff()).norm();
@@ -222,6 +234,10 @@ void snap_result(const std::vector<SparseMatrix>& normal, const std::vector<Labe
   Positions snapped = V;
   for (Eigen::Index i = 0; i < x.rows(); ++i) snapped.row(c.original[static_cast<std::size_t>(i)]) = x.row(i);
   rep.n_inverted_unsnapped = angles::tet_quality(V, T).n_inverted;
+  if (untangle && snapped.allFinite() && angles::tet_quality(snapped, T).n_inverted > 0) {
+    const flatten::RepairOutcome r = untangle_positions(field, snapped, true);
+    rep.n_untangle_moved_snapped = r.n_moved;
+  }
   rep.n_inverted_snapped = angles::tet_quality(snapped, T).n_inverted;
   rep.snap_move = diagonal > 0 ? move / diagonal : 0;
   rep.snapped = snapped.allFinite() && rep.n_inverted_snapped <= rep.n_inverted_unsnapped;
@@ -319,7 +335,7 @@ Result reconstruct(const format::AngleField& field, const Options& options) {
   if (!res.V.allFinite()) throw SolverError("reconstruct: the reconstructed positions are not finite");
   rep.n_inverted_before_untangle = angles::tet_quality(res.V, field.tets).n_inverted;
   if (options.untangle) untangle_result(field, res.V, rep);
-  if (options.snap_patches && axis && !use_fixed && n > 0) snap_result(normal, labels, c, field.tets, res.V, rep);
+  if (options.snap_patches && axis && !use_fixed && n > 0) snap_result(normal, labels, c, field, options.untangle, res.V, rep);
   const angles::TetQuality q = angles::tet_quality(res.V, field.tets);
   rep.n_inverted = q.n_inverted;
   rep.n_degenerate = q.n_degenerate;

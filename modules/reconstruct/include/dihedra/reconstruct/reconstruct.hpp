@@ -35,6 +35,8 @@ struct Options {
   /// the solve. Each patch goes to one plane normal to its axis (its mean height), the other
   /// coordinates are solved again with those held, and the result is kept when it inverts no
   /// more tets than before (Report::snapped). The boundary normals then lie on their axes.
+  /// With untangle too, the snapped result is untangled with its labelled boundary held before
+  /// that comparison.
   bool snap_patches = false;
 };
 
@@ -64,6 +66,9 @@ struct Report {
   int n_inverted_unsnapped = -1;  ///< with Options::snap_patches: inverted tets before the snap (-1: not tried)
   int n_inverted_snapped = -1;  ///< with Options::snap_patches: inverted tets of the snapped positions (-1: not tried)
   double snap_move = 0;         ///< with Options::snap_patches: largest vertex move, over the bounding-box diagonal
+  /// With Options::snap_patches and untangle: vertices the untangling of the snapped result
+  /// moved (its labelled boundary held); n_inverted_snapped counts after it.
+  int n_untangle_moved_snapped = 0;
   int n_degenerate = 0;         ///< output tets with near-zero volume (dihedral.hpp tet_quality)
   double max_angle_error_deg = 0;  ///< max |theta_field - theta_output| over all angles, degrees
   double rms_angle_error_deg = 0;  ///< rms of the same differences, degrees
