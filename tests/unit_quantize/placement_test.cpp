@@ -52,12 +52,13 @@ apps::QuantizeOptions placement(int bits) {
   return o;
 }
 
-/// Two cube meshes side by side: two components, each with its own first tet.
-TetMesh two_cubes() {
+/// Two cube meshes side by side, the second scaled by `second_scale`: two components, each with
+/// its own first tet.
+TetMesh two_cubes(double second_scale = 1.0) {
   const TetMesh a = test::cube_mesh(3, 0.2, 5);
   TetMesh m;
   m.V.resize(2 * a.V.rows(), 3);
-  m.V << a.V, a.V.rowwise() + Eigen::RowVector3d(2, 0, 0);
+  m.V << a.V, (second_scale * a.V).rowwise() + Eigen::RowVector3d(2, 0, 0);
   m.T.resize(2 * a.T.rows(), 4);
   m.T << a.T, a.T.array() + static_cast<int>(a.V.rows());
   return m;
@@ -274,4 +275,24 @@ TEST_CASE("placement compact coordinates: the decoder gets the encoder's positio
         CHECK(vertex_error(P, mesh.V) < std::numbers::pi / (1 << bits) / 5);
       }
   CHECK(compact > 9);
+}
+
+TEST_CASE("placement coding 4: each component's seed is one raw vertex and three compact ones") {
+  // Two jittered cubes of sizes 1 and 0.01: two seed tets, each on a grid of its own scale.
+  const TetMesh m = two_cubes(0.01);
+  const angles::Topology topo = angles::build_topology(m.T, static_cast<int>(m.V.rows()));
+  using apps::detail::PlacementForm;
+  apps::detail::PlacementStats seeds, raw;
+  const auto compact = apps::detail::encode_placement(m.T, topo, m.V, 6, PlacementForm::compact_seeds, &seeds);
+  const auto plain = apps::detail::encode_placement(m.T, topo, m.V, 6, PlacementForm::compact, &raw);
+  CHECK(seeds.n_seed_vertices == 8);
+  CHECK(apps::detail::decode_placement(compact.group, m.T, topo, "mem") == seeds.decoded);
+  CHECK(angles::tet_quality(seeds.decoded, m.T).n_inverted == 0);
+  // Six vertices of 192 raw bits became offsets: the stream is shorter by most of that.
+  MESSAGE("stream " << compact.group.stream.size() << " bytes with compact seeds, " << plain.group.stream.size() << " raw");
+  CHECK(compact.group.stream.size() + 100 < plain.group.stream.size());
+  // Each cube within a fifth of a quantization step of its own size (the grid follows the seed).
+  const Eigen::Index n = m.V.rows() / 2;
+  for (const Eigen::Index first : {Eigen::Index{0}, n})
+    CHECK(vertex_error(seeds.decoded.middleRows(first, n), m.V.middleRows(first, n)) < std::numbers::pi / 64 / 5);
 }

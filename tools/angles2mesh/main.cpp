@@ -43,6 +43,9 @@ void report(const rec::Report& r, cli::Stats& st) {
     cli::note("--snap-patches: {} (largest move {:.2e} of the diagonal; {} inverted tets before, {} snapped)",
               r.snapped ? "every patch on its plane" : "NOT applied: it inverts more tets, the unsnapped result is written",
               r.snap_move, r.n_inverted_unsnapped, r.n_inverted_snapped);
+  if (r.n_untangle_moved_snapped > 0)
+    cli::note("--snap-patches --untangle: the snapped result untangled with its labelled boundary held: {} vertices moved",
+              r.n_untangle_moved_snapped);
   if (r.n_inverted) cli::warn("{} reconstructed tets are inverted", r.n_inverted);
   using V = cli::Stats::Value;
   auto count = [](int v) { return V{static_cast<long long>(v)}; };
@@ -54,7 +57,8 @@ void report(const rec::Report& r, cli::Stats& st) {
       {"tets.inverted", count(r.n_inverted)}, {"untangle.inverted_before", count(r.n_inverted_before_untangle)},
       {"untangle.moved_vertices", count(r.n_untangle_moved)}, {"untangle.incomplete", r.untangle_incomplete},
       {"snap.applied", V{r.snapped}}, {"snap.inverted_before", count(r.n_inverted_unsnapped)},
-      {"snap.inverted_snapped", count(r.n_inverted_snapped)}, {"snap.max_move_relative", V{r.snap_move}}, {"tets.degenerate", count(r.n_degenerate)},
+      {"snap.inverted_snapped", count(r.n_inverted_snapped)}, {"snap.max_move_relative", V{r.snap_move}},
+      {"snap.untangle_moved_vertices", count(r.n_untangle_moved_snapped)}, {"tets.degenerate", count(r.n_degenerate)},
       {"angle_error_deg.max", V{r.max_angle_error_deg}}, {"angle_error_deg.rms", V{r.rms_angle_error_deg}},
       {"source.rms", V{r.source_rms}}, {"source.diagonal", V{r.source_diagonal}}, {"seconds.topology", V{s.topology}},
       {"seconds.local", V{s.local}}, {"seconds.relations", V{s.relations}}, {"seconds.factor", V{s.factor}},
@@ -180,7 +184,8 @@ int main(int argc, char** argv) {
   app.add_flag("--untangle", opt.untangle, "when tets come out inverted (a field that did not flatten), untangle them locally: "
                "the vertices around them move, the rest (and FIXV) stay");
   app.add_flag("--snap-patches", opt.snap_patches, "polycube fields: hold every patch on one plane normal to its axis "
-               "(the axis rows as hard constraints) and solve the rest again; kept when it inverts no more tets");
+               "(the axis rows as hard constraints) and solve the rest again; kept when it inverts no more tets "
+               "(with --untangle: after untangling it with the labelled boundary held)");
   app.add_option("--also", also, "write the same mesh to these files too (e.g. a .glb beside a .vtk)");
   app.add_option("--compare", compare, "a mesh with the same tets: report the aligned distance and the maps' condition numbers");
   app.add_option("--table", table, "append a TSV row (quality, --compare figures, time) to this file");
