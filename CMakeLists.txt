@@ -48,8 +48,9 @@ add_subdirectory(modules/angles)
 add_subdirectory(modules/flatten)
 add_subdirectory(modules/reconstruct)
 add_subdirectory(modules/apps)
-# Linked into every executable (tools, tests, benches): passive OpenMP waiting by default.
-add_library(dihedra_omp_wait_policy OBJECT tools/common/omp_wait_policy.cpp)
+# Linked into every executable (tools, tests, benches): one OpenBLAS thread by default
+# (tools/common/thread_defaults.cpp).
+add_library(dihedra_thread_defaults OBJECT tools/common/thread_defaults.cpp)
 if(DIHEDRA_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()

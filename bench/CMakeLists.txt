@@ -3,7 +3,7 @@ file(GLOB dihedra_bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${dihedra_bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE dihedra::apps dihedra::format dihedra_test_support dihedra_omp_wait_policy fmt::fmt)
+  target_link_libraries(${name} PRIVATE dihedra::apps dihedra::format dihedra_test_support dihedra_thread_defaults fmt::fmt)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endforeach()
 # flatten_scaling meshes balls of any size with TetGen (AGPL-3.0, fenced target).
