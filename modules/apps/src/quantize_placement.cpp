@@ -539,6 +539,14 @@ std::optional<Eigen::Vector3d> apex_from_angles(const std::array<Eigen::Vector3d
   return x;
 }
 
+/// The acceptance of a rounded position y of v (escapes, seeds): no worse than the unrounded x,
+/// for v's tets and for the room left to later vertices (the look-ahead).
+auto no_worse_than(const Placer& placer, int v, const Vec& x) {
+  return [&placer, v, violations = placer.violations(v, x), lookahead = placer.lookahead_inverted(v, x)](const Vec& y) {
+    return placer.violations(v, y) <= violations && placer.lookahead_inverted(v, y) <= lookahead;
+  };
+}
+
 /// The new vertices `open` of seed tet t: raw, or (coding 4, `compact`) the first raw and the
 /// others compact around it (DAFQ.md 7.5.2), each at the coarsest level that leaves no more of
 /// its tets inverted, now or with the vertices still unknown at their source positions, than
@@ -554,11 +562,7 @@ void encode_seeds(RangeEncoder& e, SeedModels& m, Placer& placer, const TetIndic
     const int v = T(t, open[i]);
     Vec x = V.row(v).transpose();
     if (compact) {
-      const auto violations = placer.violations(v, x);
-      const int lookahead = placer.lookahead_inverted(v, x);
-      x = encode_coordinates(e, m.coordinates, x, first, std::ldexp(1.0, exponent), first_level(bits), [&](const Vec& y) {
-        return placer.violations(v, y) <= violations && placer.lookahead_inverted(v, y) <= lookahead;
-      });
+      x = encode_coordinates(e, m.coordinates, x, first, std::ldexp(1.0, exponent), first_level(bits), no_worse_than(placer, v, x));
     } else {
       encode_raw(e, x);
     }
@@ -612,13 +616,8 @@ PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo
     if (!q) {  // the source position, or the nearest one found that keeps every tet positive
       Vec x = placer.positive_position(v, p);
       if (compact) {
-        // Rounded no worse than unrounded: for v's tets, and for the room left to later vertices.
-        const auto violations = placer.violations(v, x);
-        const int lookahead = placer.lookahead_inverted(v, x);
         const auto [predicted, scale] = escape_prediction(face);
-        x = encode_coordinates(enc, escapes, x, predicted, scale, first_level(bits), [&](const Vec& y) {
-          return placer.violations(v, y) <= violations && placer.lookahead_inverted(v, y) <= lookahead;
-        });
+        x = encode_coordinates(enc, escapes, x, predicted, scale, first_level(bits), no_worse_than(placer, v, x));
       } else {
         encode_raw(enc, x);
       }

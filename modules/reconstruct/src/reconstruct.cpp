@@ -234,11 +234,11 @@ void snap_result(const std::vector<SparseMatrix>& normal, const std::vector<Labe
   Positions snapped = V;
   for (Eigen::Index i = 0; i < x.rows(); ++i) snapped.row(c.original[static_cast<std::size_t>(i)]) = x.row(i);
   rep.n_inverted_unsnapped = angles::tet_quality(V, T).n_inverted;
-  if (untangle && snapped.allFinite() && angles::tet_quality(snapped, T).n_inverted > 0) {
-    const flatten::RepairOutcome r = untangle_positions(field, snapped, true);
-    rep.n_untangle_moved_snapped = r.n_moved;
-  }
   rep.n_inverted_snapped = angles::tet_quality(snapped, T).n_inverted;
+  if (untangle && snapped.allFinite() && rep.n_inverted_snapped > 0) {
+    rep.n_untangle_moved_snapped = untangle_positions(field, snapped, true).n_moved;
+    rep.n_inverted_snapped = angles::tet_quality(snapped, T).n_inverted;
+  }
   rep.snap_move = diagonal > 0 ? move / diagonal : 0;
   rep.snapped = snapped.allFinite() && rep.n_inverted_snapped <= rep.n_inverted_unsnapped;
   if (rep.snapped) V = std::move(snapped);
