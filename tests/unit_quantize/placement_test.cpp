@@ -14,11 +14,14 @@
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
 #include <dihedra/flatten/flatten.hpp>
+#include <dihedra/flatten/untangle.hpp>
 #include <dihedra/format/compressed_field.hpp>
 
+#include <Eigen/Geometry>
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 using namespace dihedra;
@@ -295,4 +298,46 @@ TEST_CASE("placement coding 4: each component's seed is one raw vertex and three
   const Eigen::Index n = m.V.rows() / 2;
   for (const Eigen::Index first : {Eigen::Index{0}, n})
     CHECK(vertex_error(seeds.decoded.middleRows(first, n), m.V.middleRows(first, n)) < std::numbers::pi / 64 / 5);
+}
+
+TEST_CASE("placement: what three coded angles complete is what the repair leaves alone") {
+  // The encoder takes a candidate only when the tets it completes are clear of the repair's share
+  // of their source's volume and wind no edge twice (the repair's criteria, repair_tangles): so
+  // the repair only mends the tets of escaped and seed vertices and their neighbourhoods.
+  const double ratio = flatten::RepairSettings{}.volume_ratio;
+  const auto volume = [](const Positions& P, const Eigen::RowVector4i& t) {
+    const Eigen::Vector3d a = P.row(t[0]).transpose(), b = P.row(t[1]).transpose(), c = P.row(t[2]).transpose(),
+                          d = P.row(t[3]).transpose();
+    return (b - a).cross(c - a).dot(d - a);
+  };
+  int checked = 0;
+  for (const unsigned seed : {1u, 2u, 3u})
+    for (const int bits : {2, 3}) {
+      const TetMesh mesh = test::cube_mesh(5, 0.35, seed);
+      const angles::Topology topo = angles::build_topology(mesh.T, static_cast<int>(mesh.V.rows()));
+      apps::detail::PlacementStats stats;
+      (void)apps::detail::encode_placement(mesh.T, topo, mesh.V, bits, apps::detail::PlacementForm::compact_seeds, &stats);
+      const Positions& P = stats.before_repair;
+      REQUIRE(stats.completed_by_indices.size() == static_cast<std::size_t>(mesh.T.rows()));
+      for (Eigen::Index t = 0; t < mesh.T.rows(); ++t) {
+        if (!stats.completed_by_indices[static_cast<std::size_t>(t)]) continue;
+        ++checked;
+        CHECK(volume(P, mesh.T.row(t)) > ratio * std::max(volume(mesh.V, mesh.T.row(t)), 0.0));
+      }
+      // Every edge whose wheel was completed by coded angles alone is wound once.
+      const DihedralAngles theta = angles::dihedral_angles(P, mesh.T);
+      for (int e = 0; e < topo.n_edges(); ++e) {
+        bool by_indices = true;
+        double sum = 0;
+        for (const angles::WheelEntry& w : topo.wheel_of(e)) {
+          by_indices = by_indices && stats.completed_by_indices[static_cast<std::size_t>(w.tet)];
+          sum += theta(w.tet, w.column);
+        }
+        if (!by_indices) continue;
+        if (topo.edge_on_boundary[static_cast<std::size_t>(e)]) CHECK(sum < 2 * std::numbers::pi);
+        else CHECK(std::abs(sum - 2 * std::numbers::pi) < std::numbers::pi);
+      }
+    }
+  MESSAGE(checked << " tets completed by coded angles checked");
+  CHECK(checked > 1000);
 }

@@ -62,6 +62,9 @@ double angle_at_edge(const EdgeFrame& f, const Vec& x) {
 /// that flattening could keep.
 constexpr double kMinNormalizedVolume = 1e-6;
 
+/// The share of its source's volume below which the repair mends a tet (repair_placement).
+const double kRepairVolumeRatio = flatten::RepairSettings{}.volume_ratio;
+
 /// Residual contexts: interior edges by how many tets of the wheel are still open (2, 3, 4+),
 /// boundary edges by 1 or more.
 constexpr int kContexts = 5;
@@ -142,13 +145,17 @@ public:
   void set_angle_floors(std::vector<double> floors) { angle_floor_ = std::move(floors); }
 
   /// With x at vertex v, how many tets of v whose other vertices are known are inverted or flat
-  /// (`inverted`), and how many positive ones break their angle floors (`outside_floor`).
+  /// (`inverted`; for the encoder also those the repair would mend: below its share of the
+  /// source tet's volume, and each edge they wind twice), and how many positive ones break their
+  /// angle floors (`outside_floor`). Before the repair's criteria counted here, the encoder kept
+  /// candidates the repair then moved: on anchor_tetgen_1.7k at 2 bits 434 of 561 vertices.
   struct Violations {
     int inverted = 0, outside_floor = 0;
     auto operator<=>(const Violations&) const = default;
   };
   Violations violations(int v, const Vec& x) const {
     Violations out;
+    added_.clear();
     for (const int t : vertex_tets_.of(v)) {
       std::array<Vec, 4> p;
       bool others_known = true;
@@ -159,9 +166,16 @@ public:
         p[static_cast<std::size_t>(i)] = P_.row(u).transpose();
       }
       if (!others_known) continue;
-      if (!(angles::tet_normalized_volume(p) > kMinNormalizedVolume)) ++out.inverted;
-      else if (!angle_floor_.empty() && !within_floor(p, angle_floor_[static_cast<std::size_t>(t)])) ++out.outside_floor;
+      if (!(angles::tet_normalized_volume(p) > kMinNormalizedVolume) || !clear_of_source(t, p)) {
+        ++out.inverted;
+        continue;
+      }
+      double theta[6];
+      (void)angles::tet_dihedral_angles(p, theta);
+      for (int c = 0; c < 6; ++c) added_.push_back({topo_.edge_of_angle(t, c), theta[c]});
+      if (!angle_floor_.empty() && !within_floor(theta, angle_floor_[static_cast<std::size_t>(t)])) ++out.outside_floor;
     }
+    out.inverted += wound_edges();
     return out;
   }
   /// Encoder only: where the vertices not decoded yet will roughly land (their source
@@ -188,9 +202,7 @@ public:
     }
     return count;
   }
-  static bool within_floor(const std::array<Vec, 4>& p, double floor) {
-    double theta[6];
-    (void)angles::tet_dihedral_angles(p, theta);
+  static bool within_floor(const double (&theta)[6], double floor) {
     return std::all_of(theta, theta + 6, [floor](double a) { return a >= floor && a <= std::numbers::pi - floor; });
   }
   /// A position near p that keeps every tet of v whose other vertices are known positive, by
@@ -215,13 +227,15 @@ public:
     (void)project_into(spaces, x, 100);
     return violations(v, x) < violations(v, p) ? x : p;
   }
-  /// Decode vertex v at x; every tet this completes adds its angles to its edges' sums.
-  void place(int v, const Vec& x) {
+  /// Decode vertex v at x; every tet this completes adds its angles to its edges' sums and is
+  /// marked in `completed` when given.
+  void place(int v, const Vec& x, std::vector<char>* completed = nullptr) {
     P_.row(v) = x.transpose();
     known_[static_cast<std::size_t>(v)] = 1;
     for (const int t : vertex_tets_.of(v)) {
       if (complete_[static_cast<std::size_t>(t)] || !unknown(t).empty()) continue;
       complete_[static_cast<std::size_t>(t)] = 1;
+      if (completed) (*completed)[static_cast<std::size_t>(t)] = 1;
       std::array<Vec, 4> p;
       for (int i = 0; i < 4; ++i) p[static_cast<std::size_t>(i)] = P_.row(T_(t, i)).transpose();
       double theta[6];
@@ -237,6 +251,32 @@ public:
   const std::vector<double>& codebook() const { return codebook_; }
 
 private:
+  /// Encoder only: whether the completed tet t at positions p keeps more of its source's volume
+  /// than the repair asks (RepairSettings::volume_ratio): a tet the repair would move is a
+  /// candidate's defect, not a later move's cost.
+  bool clear_of_source(int t, const std::array<Vec, 4>& p) const {
+    if (!preview_) return true;
+    std::array<Vec, 4> q;
+    for (int i = 0; i < 4; ++i) q[static_cast<std::size_t>(i)] = preview_->row(T_(t, i)).transpose();
+    const auto volume = [](const std::array<Vec, 4>& a) { return (a[1] - a[0]).cross(a[2] - a[0]).dot(a[3] - a[0]); };
+    return volume(p) > kRepairVolumeRatio * std::max(volume(q), 0.0);
+  }
+  /// Encoder only: the edges that the angles in added_ (the tets a candidate completes) wind more
+  /// than once: an interior wheel past 3 pi, a boundary one past 2 pi (the repair's test; positive
+  /// tets can still wrap an edge twice).
+  int wound_edges() const {
+    if (!preview_) return 0;
+    std::sort(added_.begin(), added_.end());
+    int wound = 0;
+    for (std::size_t i = 0; i < added_.size();) {
+      const int e = added_[i].first;
+      double sum = edge_sum_[static_cast<std::size_t>(e)];
+      for (; i < added_.size() && added_[i].first == e; ++i) sum += added_[i].second;
+      wound += sum >= (topo_.edge_on_boundary[static_cast<std::size_t>(e)] ? 2 : 3) * std::numbers::pi;
+    }
+    return wound;
+  }
+
   const TetIndices& T_;
   const angles::Topology& topo_;
   const std::vector<double>& codebook_;
@@ -247,6 +287,7 @@ private:
   VertexTets vertex_tets_;
   std::vector<double> angle_floor_;
   const Positions* preview_ = nullptr;
+  mutable std::vector<std::pair<int, double>> added_;  ///< violations' scratch: (edge, angle)
 };
 
 /// Flattening's default bound theta_b (0.1 rad, Table 2): decoded angles inside it need no
@@ -598,6 +639,7 @@ PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo
   SeedModels seeds;
   RangeEncoder enc;
   PlacementStats s;
+  s.completed_by_indices.assign(static_cast<std::size_t>(T.rows()), 0);
   double squared_error = 0;
   for (const int t : coding_order(T, topo).source) {
     const std::vector<int> open = placer.unknown(t);
@@ -634,10 +676,11 @@ PlacementCode encode_placement(const TetIndices& T, const angles::Topology& topo
     g.n_indices += 3;
     const Vec x = *apex_of(placer, face, *q);
     squared_error += (x - p).squaredNorm();
-    placer.place(v, x);
+    placer.place(v, x, &s.completed_by_indices);
   }
   s.rms_vertex_error = s.n_placed ? std::sqrt(squared_error / static_cast<double>(s.n_placed)) : 0.0;
   s.decoded = placer.positions();
+  s.before_repair = s.decoded;
   PlacementCode code;
   Positions repaired = s.decoded;
   code.moves = repair_placement(T, topo, V, repaired, &s.repair_fell_back);

@@ -43,6 +43,8 @@ struct PlacementStats {
   bool repair_fell_back = false;  ///< the repair gave up and moved every vertex to its source position
   double rms_vertex_error = 0;    ///< decoded against source positions, over the placed vertices
   Positions decoded;              ///< what the decoder gives: decode_placement, then the moves
+  Positions before_repair;        ///< the decoded positions before the moves
+  std::vector<char> completed_by_indices;  ///< per tet: its last vertex was placed by three coded angles
 };
 
 /// A placement group and the vertex moves (chunk pmov, DAFQ.md 6.4) that follow its decoding.
