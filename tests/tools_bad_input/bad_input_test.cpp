@@ -302,7 +302,11 @@ std::vector<Row> make_table(const Fixture& f) {
   const std::string edge_only = f.put("edge_only.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0}, {0, 0, -1}}, {{1, 2, 3, 4}, {1, 2, 5, 6}}));
   const std::string apart = f.put("apart.mesh", dihedra::test::medit_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}, {5, 0, 1}}, {{1, 2, 3, 4}, {5, 6, 7, 8}}));
   for (const auto& [what, mesh] : std::vector<std::pair<std::string, std::string>>{{"non-manifold edge", edge_only}, {"disconnected", apart}})
-    rows.push_back({what + " mesh -> angles2mesh", "angles2mesh", m2a + " -q " + mesh + " | " + to_mesh + " -q -o {OUT}", "components", "out.mesh"});
+    rows.push_back({what + " mesh -> angles2mesh", "angles2mesh", m2a + " -q " + mesh + " | " + to_mesh + " -q -o {OUT}", "<stdin>: reconstruct: the mesh has 2 face-connected components", "out.mesh"});
+  // A module's failure names the input it was working on.
+  rows.push_back({"disconnected field file -> angles2mesh", "angles2mesh",
+                  "d=$(mktemp -d) && " + m2a + " -q " + apart + " -o $d/apart.daf && " + to_mesh + " -q $d/apart.daf -o {OUT}; s=$?; rm -rf $d; exit $s",
+                  "apart.daf: reconstruct: the mesh has 2", "out.mesh"});
   rows.push_back({"non-manifold edge mesh -> angles-edit optimize", "angles-edit", m2a + " -q " + edge_only + " | " + edit + " -q optimize -o {OUT}", "manifold", "out.daf"});
   rows.push_back({"inverted input tets -> rotate-part", "mesh-generate", generate + " -q rotate-part " + f.tangled + " --degrees 10 -o {OUT}", "inverted", "out.mesh"});
   rows.push_back({"--compare with other tets", "angles2mesh", to_mesh + " -q " + f.daf + " --compare " + f.tangled + " -o {OUT}", "same tets", "out.mesh"});

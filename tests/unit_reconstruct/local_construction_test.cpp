@@ -142,6 +142,23 @@ TEST_CASE("reconstruct: gluing is invariant to a similarity of the source constr
   }
 }
 
+TEST_CASE("reconstruct: gluing onto or from a flat triangle stays finite") {
+  // Far from flat fields (a best-effort polycube of dino_cgal) give the greedy layout faces whose
+  // corners coincide; the glued apex then keeps its offset instead of becoming NaN.
+  Eigen::Matrix3d tri;
+  tri << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  Eigen::Matrix3d line;
+  line << 0, 0, 0, 1, 0, 0, 2, 0, 0;
+  const Eigen::Matrix3d point = Eigen::Matrix3d::Zero();
+  const Eigen::Vector3d apex(0.2, 0.3, 0.8);
+  for (const auto& [from, to] : {std::pair{tri, line}, std::pair{line, tri}, std::pair{point, tri}, std::pair{tri, point}}) {
+    const Eigen::Vector3d glued = glue_apex(from, apex, to);
+    CHECK(glued.allFinite());
+    CHECK((glued - (to.row(0).transpose() + apex - from.row(0).transpose())).norm() < 1e-12);
+  }
+  CHECK((glue_apex(tri, apex, tri) - apex).norm() < 1e-12);  // a proper triangle glues as before
+}
+
 TEST_CASE("reconstruct: barycentric coordinates reproduce the point and sum to one") {
   const TetMesh m = test::random_tet(9);
   const TetLayout p = m.V;

@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     if (max_angle_deg >= 0) opt.max_angle = max_angle_deg * std::numbers::pi / 180;
     opt.on_progress = progress_printer();
     if (!no_immersion) opt.immersion = dihedra::reconstruct::positions_for_flattening;  // Sec. 4 as the hook
-    const fl::Report rep = fl::flatten(field, opt);
+    const fl::Report rep = cli::on_input(in, [&] { return fl::flatten(field, opt); });
     for (const auto& n : rep.notes) cli::note("{}", n);
     if (!log_path.empty()) {
       dihedra::OutputFile log(log_path, false);

@@ -202,7 +202,7 @@ int main(int argc, char** argv) {
     opt.fit_source = !no_fit;
     opt.use_similarity = !no_similarity;
     const dihedra::format::AngleField field = dihedra::format::read_angle_field(in);
-    const rec::Result result = rec::reconstruct(field, opt);
+    const rec::Result result = cli::on_input(in, [&] { return rec::reconstruct(field, opt); });
     if (opt.snap_patches && result.report.n_inverted_snapped < 0)
       cli::warn("--snap-patches: nothing snapped ({})", no_axis ? "--no-axis-rows ignores the polycube labels"
                 : field.face_labels.empty() ? "the field has no polycube labels (PLAB)"

@@ -2,6 +2,7 @@
 // What every tool shares: the single catch site, exit codes, stderr logging, JSON summaries.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <dihedra/core/errors.hpp>
 #include <fmt/core.h>
 
 #include <chrono>
@@ -27,6 +28,22 @@ const std::string& program();
 /// CLI11 help/version -> 0, parse errors -> 2, FormatError -> 2, other dihedra errors -> 1.
 /// Adds -q/--quiet and -v/--verbose to `app`.
 int run(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
+
+/// Call `stage` (a module's work on one input); a dihedra error it throws comes back naming the
+/// input ("dino.daf: reconstruct: ..."), except a FormatError or an IoError, whose message
+/// names its file already. `input` is the tool's argument: "-" is called <stdin>.
+template <typename Stage>
+decltype(auto) on_input(const std::string& input, Stage&& stage) {
+  try {
+    return stage();
+  } catch (const FormatError&) {
+    throw;
+  } catch (const IoError&) {
+    throw;
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", input == "-" ? "<stdin>" : input, e.what()));
+  }
+}
 
 bool quiet();
 bool verbose();

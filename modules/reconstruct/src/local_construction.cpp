@@ -296,7 +296,14 @@ Eigen::Matrix3d triangle_frame(const Eigen::Matrix3d& tri) {
 
 Eigen::Vector3d glue_apex(const Eigen::Matrix3d& from, const Eigen::Vector3d& apex, const Eigen::Matrix3d& to) {
   const Eigen::Vector3d local = triangle_frame(from).inverse() * (apex - from.row(0).transpose());
-  return to.row(0).transpose() + triangle_frame(to) * local;
+  const Eigen::Vector3d glued = to.row(0).transpose() + triangle_frame(to) * local;
+  if (glued.allFinite()) return glued;
+  // A flat triangle on either side (a field far from flat has local constructions with angles at
+  // 0 or pi, and the layout can then place a face's corners on a line): the apex keeps its offset
+  // from the first corner, so the layout stays finite (dino_cgal's best-effort polycube field
+  // gave NaN positions here).
+  const Eigen::Vector3d shifted = to.row(0).transpose() + (apex - from.row(0).transpose());
+  return shifted.allFinite() ? shifted : Eigen::Vector3d(to.row(0).transpose());
 }
 
 Eigen::Vector4d barycentric(const TetLayout& p, const Eigen::Vector3d& point) {
