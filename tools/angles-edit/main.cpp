@@ -66,7 +66,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   format::AngleField field = format::read_angle_field(io.in);
   std::vector<format::FaceLabel> labels;
   if (!labels_path.empty()) labels = format::labels_for_boundary(format::read_label_file(labels_path), field.tets, labels_path);
-  const apps::PolycubeReport r = apps::prepare_polycube(field, labels, opt);
+  const apps::PolycubeReport r = cli::on_input(io.in, [&] { return apps::prepare_polycube(field, labels, opt); });
   cli::note("polycube: labels {} ({} boundary triangles, {} relabelled by the cleanup{}), {} patches", r.label_source,
             r.n_boundary_faces, r.n_relabelled,
             r.n_label_tries > 1 ? fmt::format("; {} frames and smoothing weights tried", r.n_label_tries) : "", r.n_patches);

@@ -94,7 +94,7 @@ dihedra::TetMesh load(const Input& in, [[maybe_unused]] const dihedra::angles::T
 #ifdef DIHEDRA_WITH_TETGEN
     const dihedra::TriangleMesh surface = fmt_::read_surface(in.path);
     const std::vector<int> groups = group_labels(in, surface);
-    dihedra::TetMesh mesh = dihedra::angles::tetrahedralize(surface, tetgen);
+    dihedra::TetMesh mesh = dihedra::cli::on_input(in.path, [&] { return dihedra::angles::tetrahedralize(surface, tetgen); });
     if (!in.labels.empty()) labels = polycube_labels(in, mesh, &surface);
     if (!groups.empty()) {
       labels = follow_surface(groups, mesh, in.path);
