@@ -17,7 +17,6 @@
 #include <dihedra/flatten/untangle.hpp>
 #include <dihedra/format/compressed_field.hpp>
 
-#include <Eigen/Geometry>
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -305,11 +304,6 @@ TEST_CASE("placement: what three coded angles complete is what the repair leaves
   // of their source's volume and wind no edge twice (the repair's criteria, repair_tangles): so
   // the repair only mends the tets of escaped and seed vertices and their neighbourhoods.
   const double ratio = flatten::RepairSettings{}.volume_ratio;
-  const auto volume = [](const Positions& P, const Eigen::RowVector4i& t) {
-    const Eigen::Vector3d a = P.row(t[0]).transpose(), b = P.row(t[1]).transpose(), c = P.row(t[2]).transpose(),
-                          d = P.row(t[3]).transpose();
-    return (b - a).cross(c - a).dot(d - a);
-  };
   int checked = 0;
   for (const unsigned seed : {1u, 2u, 3u})
     for (const int bits : {2, 3}) {
@@ -322,7 +316,7 @@ TEST_CASE("placement: what three coded angles complete is what the repair leaves
       for (Eigen::Index t = 0; t < mesh.T.rows(); ++t) {
         if (!stats.completed_by_indices[static_cast<std::size_t>(t)]) continue;
         ++checked;
-        CHECK(volume(P, mesh.T.row(t)) > ratio * std::max(volume(mesh.V, mesh.T.row(t)), 0.0));
+        CHECK(signed_volume(P, mesh.T.row(t).transpose()) > ratio * std::max(signed_volume(mesh.V, mesh.T.row(t).transpose()), 0.0));
       }
       // Every edge whose wheel was completed by coded angles alone is wound once.
       const DihedralAngles theta = angles::dihedral_angles(P, mesh.T);

@@ -13,6 +13,7 @@
 #include <dihedra/apps/quantize.hpp>
 #include <dihedra/core/errors.hpp>
 #include <dihedra/core/local_edges.hpp>
+#include <dihedra/core/tet_mesh.hpp>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -180,7 +181,15 @@ public:
   }
   /// Encoder only: where the vertices not decoded yet will roughly land (their source
   /// positions), for the look-ahead of lookahead_inverted.
-  void set_preview(const Positions* preview) { preview_ = preview; }
+  /// Also the volume each completed tet must keep (clear_of_source), from its source once.
+  void set_preview(const Positions* preview) {
+    preview_ = preview;
+    min_volume_.clear();
+    if (!preview) return;
+    min_volume_.resize(static_cast<std::size_t>(T_.rows()));
+    for (Eigen::Index t = 0; t < T_.rows(); ++t)
+      min_volume_[static_cast<std::size_t>(t)] = kRepairVolumeRatio * std::max(signed_volume(*preview, T_.row(t).transpose()), 0.0);
+  }
 
   /// Encoder only: how many tets of v that are not complete yet would be inverted or flat with
   /// x at v and their unknown vertices at their preview positions. A candidate that keeps these
@@ -252,14 +261,11 @@ public:
 
 private:
   /// Encoder only: whether the completed tet t at positions p keeps more of its source's volume
-  /// than the repair asks (RepairSettings::volume_ratio): a tet the repair would move is a
-  /// candidate's defect, not a later move's cost.
+  /// than the repair asks (RepairSettings::volume_ratio, the repair's tet_clear): a tet the
+  /// repair would move is a candidate's defect, not a later move's cost.
   bool clear_of_source(int t, const std::array<Vec, 4>& p) const {
-    if (!preview_) return true;
-    std::array<Vec, 4> q;
-    for (int i = 0; i < 4; ++i) q[static_cast<std::size_t>(i)] = preview_->row(T_(t, i)).transpose();
-    const auto volume = [](const std::array<Vec, 4>& a) { return (a[1] - a[0]).cross(a[2] - a[0]).dot(a[3] - a[0]); };
-    return volume(p) > kRepairVolumeRatio * std::max(volume(q), 0.0);
+    if (min_volume_.empty()) return true;
+    return (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]) / 6 > min_volume_[static_cast<std::size_t>(t)];
   }
   /// Encoder only: the edges that the angles in added_ (the tets a candidate completes) wind more
   /// than once: an interior wheel past 3 pi, a boundary one past 2 pi (the repair's test; positive
@@ -287,6 +293,7 @@ private:
   VertexTets vertex_tets_;
   std::vector<double> angle_floor_;
   const Positions* preview_ = nullptr;
+  std::vector<double> min_volume_;  ///< per tet: the volume clear_of_source asks (encoder only)
   mutable std::vector<std::pair<int, double>> added_;  ///< violations' scratch: (edge, angle)
 };
 
