@@ -18,6 +18,7 @@
 #include <dihedra/reconstruct/reconstruct.hpp>
 #include "polycube_checks.hpp"  // modules/apps/src
 #include "polycube_deformation.hpp"
+#include "polycube_sphere.hpp"
 #ifdef DIHEDRA_WITH_TETGEN
 #include <dihedra/angles/tetrahedralize.hpp>
 #endif
@@ -50,6 +51,7 @@ struct Outcome {
   double max_angle_diff_deg = 0;  ///< flattened vs reconstructed
   double rms_change = 0;          ///< flattening's rms change of the prepared angles, radians
   int n_tets = 0;
+  std::vector<format::FaceLabel> labels;  ///< of the prepared (split) field
 };
 
 Outcome polycube(format::AngleField field, const std::vector<format::FaceLabel>& labels = {},
@@ -66,6 +68,7 @@ Outcome polycube(format::AngleField field, const std::vector<format::FaceLabel>&
   o.deviation = apps::normal_deviation(rec.V, field.tets, field.face_labels);
   o.max_angle_diff_deg = rec.report.max_angle_error_deg;
   o.n_tets = static_cast<int>(field.tets.rows());
+  o.labels = field.face_labels;
   return o;
 }
 
@@ -440,6 +443,81 @@ TEST_CASE("free-axis deformation: a ball becomes nearly a cube without labels, a
   CHECK(r.deformation_gap < 0.05);
   CHECK(angles::tet_quality(*field.positions, field.tets).n_inverted == 0);
   CHECK(apps::normal_deviation(*field.positions, field.tets, field.face_labels).mean_deg < 5);
+}
+
+namespace {
+// A ball stretched along x with a waist: (x, y, z) -> (2x, w y, w z), w = 1 - 0.4 exp(-x^2):
+// the profile sqrt(1 - x^2) w = 0.6 + 0.1 x^2 + O(x^4) is concave at the waist. A deeper or
+// narrower waist inverts some of ball_mesh's boundary slivers.
+TetMesh dumbbell(int cells_across) {
+  TetMesh m = apps::ball_mesh(cells_across);
+  for (Eigen::Index v = 0; v < m.V.rows(); ++v) {
+    const double x = m.V(v, 0), w = 1 - 0.4 * std::exp(-x * x);
+    m.V.row(v) = Eigen::RowVector3d(2 * x, w * m.V(v, 1), w * m.V(v, 2));
+  }
+  return m;
+}
+} // namespace
+
+TEST_CASE("conformal sphere: a dumbbell's boundary flows onto the unit sphere with every triangle kept positive") {
+  for (const bool coarse : {true, false}) {
+    Positions V;
+    TriIndices F;
+    if (coarse) {  // the boundary of a tet mesh: 432 triangles
+      const TetMesh m = dumbbell(6);
+      V = m.V, F = boundary_faces(m.T);
+    } else {  // an icosphere with the same map: 1280 triangles
+      const TriangleMesh ico = test::icosphere(3);
+      V = ico.V, F = ico.F;
+      for (Eigen::Index v = 0; v < V.rows(); ++v) {
+        const double x = V(v, 0), w = 1 - 0.4 * std::exp(-x * x);
+        V.row(v) = Eigen::RowVector3d(2 * x, w * V(v, 1), w * V(v, 2));
+      }
+    }
+    const apps::detail::SphereMap sphere = apps::detail::conformal_sphere(V, F);
+    INFO((coarse ? "tet boundary" : "icosphere") << ": " << sphere.iterations << " steps, radius spread " << sphere.radius_spread);
+    CHECK(sphere.iterations > 0);
+    CHECK(sphere.radius_spread < 0.5);  // the source: radii 0.5 to 2 about the centre
+    CHECK(sphere.n_folded == 0);        // outward triangles stay outward: an embedding of the sphere
+    int negative = 0;
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d a = sphere.X.row(F(f, 0)), b = sphere.X.row(F(f, 1)), c = sphere.X.row(F(f, 2));
+      CHECK(std::abs(a.norm() - 1) < 1e-12);
+      if (a.dot(b.cross(c)) <= 0) ++negative;
+    }
+    CHECK(negative == 0);
+  }
+}
+
+TEST_CASE("polycube cube labels: a dumbbell (concave waist) becomes a cube, its ends the +-X faces") {
+  const TetMesh m = dumbbell(6);
+  REQUIRE(angles::tet_quality(m.V, m.T).n_inverted == 0);
+  format::AngleField field = angles::angle_field_of(m);
+  apps::PolycubeOptions o;
+  o.cube_labels = true;
+  o.deformation_iterations = 300;
+  o.deformed_angles = true;
+  const Outcome out = polycube(field, {}, o);
+  INFO("sphere: " << out.prep.sphere_iterations << " steps, spread " << out.prep.sphere_radius_spread << ", folded "
+                  << out.prep.sphere_folded << "; deformation " << out.prep.deformation_iterations << " steps, gap "
+                  << out.prep.deformation_gap << "; convex edges " << out.prep.n_convex_edges << ", relabelled "
+                  << out.prep.n_relabelled << ", vertices added " << out.prep.n_vertices_added);
+  CHECK(out.prep.label_source == "cube");
+  CHECK(out.prep.n_patches == 6);
+  CHECK(out.prep.n_concave_edges == 0);
+  CHECK(out.prep.n_turn_conflicts == 0);
+  check_cube(out, "dumbbell");
+  // The caps keep the labels their normals have (the frame that fits the source best).
+  int caps = 0;
+  for (const auto& l : out.labels) {
+    if (l.a >= m.V.rows() || l.b >= m.V.rows() || l.c >= m.V.rows()) continue;  // split triangles
+    const double x = (m.V(l.a, 0) + m.V(l.b, 0) + m.V(l.c, 0)) / 3;
+    if (std::abs(x) < 1.8) continue;  // the tips: the sphere map shrinks the ends, the caps reach x ~ 1.6
+    ++caps;
+    INFO("x " << x);
+    CHECK(l.label == (x > 0 ? 0 : 1));
+  }
+  CHECK(caps >= 8);
 }
 
 TEST_CASE("polycube deformed angles: flattening goes towards the deformed start's angles and changes them less") {

@@ -5,6 +5,7 @@
 
 #include "polycube_checks.hpp"
 #include "polycube_deformation.hpp"
+#include "polycube_sphere.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/angles/topology.hpp>
@@ -836,6 +837,44 @@ std::vector<int> automatic_labels(const Surface& s, const Positions& V, const Po
   return best;
 }
 
+// Cube labels (PolycubeOptions::cube_labels): the surface mapped conformally onto the sphere
+// (conformal_sphere), each triangle labelled by the cube face whose cone holds its centroid
+// there. The six cones cut six disks in a cube's arrangement from the sphere, so the labelling
+// is a cube's, all of its patch boundaries convex, for any genus-0 surface; of the frames of
+// label_frames, the one whose labels fit the source normals best (largest sum of n . axis over
+// the area vectors). Returns that frame R: the labels are axes of V R (R^T applied to every
+// vertex), and `sphere` the sphere positions in it (rows of the surface's vertices; the others
+// are 0), the geometry the convexity is read from.
+Eigen::Matrix3d cube_labels(const Surface& s, const Positions& V, const PolycubeOptions& o, std::vector<int>& lab,
+                            Positions& sphere, PolycubeReport& report) {
+  const auto map = detail::conformal_sphere(V, s.F);
+  report.sphere_iterations = map.iterations;
+  report.sphere_radius_spread = map.radius_spread;
+  report.sphere_folded = map.n_folded;
+  const auto N = face_normals(s, V);
+  const int nf = static_cast<int>(s.F.rows());
+  double best_fit = -std::numeric_limits<double>::infinity();
+  Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
+  for (const auto& R : label_frames(o.max_label_frames)) {
+    ++report.n_label_tries;
+    std::vector<int> trial(nf);
+    double fit = 0;
+    for (int f = 0; f < nf; ++f) {
+      const Eigen::Vector3d centroid = (map.X.row(s.F(f, 0)) + map.X.row(s.F(f, 1)) + map.X.row(s.F(f, 2))).transpose();
+      trial[f] = nearest_axis(R.transpose() * centroid);
+      fit += (R.transpose() * N[f]).dot(format::axis_of_label(trial[f]));
+    }
+    if (fit > best_fit) {
+      best_fit = fit;
+      lab = std::move(trial);
+      frame = R;
+    }
+  }
+  sphere = map.X * frame;
+  report.n_relabelled = cleanup(s, sphere, lab, o);
+  return frame;
+}
+
 // The state of the split mesh after the combinatorial corrections.
 struct SplitMesh {
   angles::Topology topo;
@@ -972,6 +1011,12 @@ SplitMesh split_until_clean(Splitter& sp, double tb, const PolycubeOptions& opti
   return m;
 }
 
+bool is_immersion(const Positions& X, const TetIndices& T) {
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    if (!(signed_volume(X, T.row(t).transpose()) > 0)) return false;
+  return true;
+}
+
 // The field of the split mesh: tets, source positions, source angles, labels, edge sums and
 // theta_b; then VPOS, the start of flattening (the split shape, then the labelled deformation
 // from there), its turn conflicts, and with options.deformed_angles its angles as DIHA. VPOS is
@@ -1013,7 +1058,10 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
   report.theta_bound = bound;
   // VPOS, the start of flattening: the free-axis deformation when it gave the labels, then the
   // labelled deformation from there; the angles stay the source's unless options.deformed_angles.
+  // The shape is not an immersion when only its boundary was moved (cube labels: the sphere);
+  // the deformation then starts from the source.
   Positions start = sp.shape_positions();
+  if (!is_immersion(start, field.tets)) start = *field.positions;
   report.deformation_gap = patch_plane_gap(s, P, start);
   if (options.deformation_iterations > 0) {
     auto d = detail::polycube_deformation(*field.positions, start, field.tets, field.face_labels, field.edge_sums,
@@ -1067,13 +1115,25 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
                                        s.F(f, 1), s.F(f, 2), source.size(), nf));
     if (options.cleanup_given_labels) report.n_relabelled = cleanup(s, geometry, lab, options);
   } else {
-    if (options.free_deformation_iterations > 0) {
+    if (options.free_deformation_iterations > 0 && !options.cube_labels) {
       const auto d = detail::free_axis_deformation(*field.positions, field.tets, label_frames(options.max_label_frames),
                                                    options.free_deformation_iterations);
       report.free_deformation_iterations = d.iterations;
       if (d.iterations > 0 && d.n_inverted == 0) geometry = d.V;
     }
-    lab = automatic_labels(s, geometry, options, report);
+    if (options.cube_labels) {
+      // The whole field turns into the labels' frame (angles do not change): the source is then
+      // the start of the deformation, already in the polycube's frame.
+      Positions sphere;
+      const Eigen::Matrix3d R = cube_labels(s, geometry, options, lab, sphere, report);
+      field.positions = Positions(*field.positions * R);
+      geometry = *field.positions;
+      for (Eigen::Index f = 0; f < s.F.rows(); ++f)
+        for (int k = 0; k < 3; ++k) geometry.row(s.F(f, k)) = sphere.row(s.F(f, k));
+      report.label_source = "cube";
+    } else {
+      lab = automatic_labels(s, geometry, options, report);
+    }
   }
 
   // Combinatorial corrections: split until no tet, face or edge is forced to degenerate.
@@ -1095,7 +1155,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
     const SplitMesh m = split_until_clean(sp, tb, options, report);
     finish_field(field, sp, m, tb, options, report);
     const Positions& start = *field.positions;
-    if (!options.absorb_turn_conflicts || report.n_turn_conflicts == 0 || pass == 2) break;
+    if (!options.absorb_turn_conflicts || options.cube_labels || report.n_turn_conflicts == 0 || pass == 2) break;
     std::vector<int> lab2 = m.lab;
     LabellingScore sc = score(m.s, start, lab2, true);
     if (absorb_in_rounds(m.s, start, lab2, sc, options, true) == 0) break;

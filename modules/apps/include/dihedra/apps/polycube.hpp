@@ -64,12 +64,23 @@ struct PolycubeOptions {
   /// and the set-up runs again from VPOS (at most twice). Off by default: it converges 5 of the
   /// 12 genus-0 surfaces of ../shared/data (with the deformations), at up to 3 set-up passes.
   bool absorb_turn_conflicts = false;
+  /// Automatic labels: a cube's instead of the nearest axes (cube_labels in polycube.cpp): the
+  /// surface mapped conformally onto the sphere, each triangle labelled by the cube face whose
+  /// cone holds it there. Six patches in a cube's arrangement, all boundaries convex, for any
+  /// genus-0 surface: the coarsest polycube, valid where the nearest-axis labels of an organic
+  /// surface have turn conflicts that no polycube realizes.
+  bool cube_labels = false;
 };
 
 struct PolycubeReport {
-  std::string label_source;  ///< "field" (PLAB), "file" or "automatic"
+  std::string label_source;  ///< "field" (PLAB), "file", "automatic" or "cube"
   int n_boundary_faces = 0, n_patches = 0, n_relabelled = 0;
   int n_label_tries = 0;  ///< automatic labels: (frame, smoothing) pairs tried
+  /// Cube labels: steps of the conformal flow onto the sphere, the spread of its radii at the
+  /// end ((max - min) / mean), and the triangles its projection onto the sphere turns over.
+  int sphere_iterations = 0;
+  double sphere_radius_spread = 0;
+  int sphere_folded = 0;
   /// Patches whose boundary cannot be an axis-aligned polygon (turning number, parallel
   /// consecutive neighbours): flattening cannot meet their constraints. 0 for a valid labelling.
   int n_invalid_patches = 0;

@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "polycube_sphere.hpp"
+
+#include <dihedra/core/errors.hpp>
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/Sparse>
+
+#include <vector>
+
+namespace dihedra::apps::detail {
+
+namespace {
+using SparseMatrix = Eigen::SparseMatrix<double>;
+
+// Cotangent stiffness of the surface (the P1 Laplacian, positive semi-definite): edge weight
+// (cot alpha + cot beta) / 2 of the angles opposite the edge.
+SparseMatrix cotangent_stiffness(const Eigen::MatrixXd& X, const Eigen::MatrixXi& F) {
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(static_cast<std::size_t>(12 * F.rows()));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int o = F(f, k), a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
+      const Eigen::Vector3d u = X.row(a) - X.row(o), v = X.row(b) - X.row(o);
+      const double cross = u.cross(v).norm();
+      const double w = 0.5 * u.dot(v) / std::max(cross, 1e-300);
+      entries.emplace_back(a, b, -w);
+      entries.emplace_back(b, a, -w);
+      entries.emplace_back(a, a, w);
+      entries.emplace_back(b, b, w);
+    }
+  SparseMatrix L(X.rows(), X.rows());
+  L.setFromTriplets(entries.begin(), entries.end());
+  return L;
+}
+
+// Lumped mass: a third of the area of the triangles at each vertex.
+Eigen::VectorXd lumped_mass(const Eigen::MatrixXd& X, const Eigen::MatrixXi& F) {
+  Eigen::VectorXd m = Eigen::VectorXd::Zero(X.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d p = X.row(F(f, 0));
+    const double area = 0.5 * (Eigen::Vector3d(X.row(F(f, 1))) - p).cross(Eigen::Vector3d(X.row(F(f, 2))) - p).norm();
+    for (int k = 0; k < 3; ++k) m[F(f, k)] += area / 3;
+  }
+  return m;
+}
+
+// Centre at the area centroid and scale to unit area.
+void normalize(Eigen::MatrixXd& X, const Eigen::VectorXd& m) {
+  const double area = m.sum();
+  const Eigen::RowVector3d centre = (m.asDiagonal() * X).colwise().sum() / area;
+  X = (X.rowwise() - centre) / std::sqrt(area);
+}
+
+double radius_spread(const Eigen::MatrixXd& X) {
+  const Eigen::VectorXd r = X.rowwise().norm();
+  return (r.maxCoeff() - r.minCoeff()) / r.mean();
+}
+
+// The linear map that makes the area-weighted second moments of the (centred) surface isotropic:
+// a long shape flows to a long limit on a coarse mesh (a dumbbell of 432 triangles: radii
+// 0.12-0.83 at unit area), and the cube's cones would give its ends no triangles. Symmetric
+// positive definite, so rays stay rays (star-shape about the centre is kept) and orientation too.
+Eigen::Matrix3d whitening(const Eigen::MatrixXd& X, const Eigen::VectorXd& m) {
+  const Eigen::Matrix3d C = X.transpose() * m.asDiagonal() * X / m.sum();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+  return eig.operatorInverseSqrt();
+}
+} // namespace
+
+SphereMap conformal_sphere(const Positions& V, const TriIndices& F, int max_iterations, double tolerance) {
+  // The surface's own vertices, in order of first use.
+  std::vector<int> local(static_cast<std::size_t>(V.rows()), -1), global;
+  Eigen::MatrixXi G(F.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      int& l = local[F(f, k)];
+      if (l < 0) {
+        l = static_cast<int>(global.size());
+        global.push_back(F(f, k));
+      }
+      G(f, k) = l;
+    }
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(global.size()), 3);
+  for (std::size_t i = 0; i < global.size(); ++i) X.row(static_cast<Eigen::Index>(i)) = V.row(global[i]);
+  normalize(X, lumped_mass(X, G));
+  const SparseMatrix L = cotangent_stiffness(X, G);  // L_0, fixed: the flow stays conformal
+  // Time step in units of the unit-area surface, whose sphere has its first nontrivial
+  // eigenvalue 8 pi: dt = 0.05 is a strong implicit step (an ellipsoid 2:1:1 of 1280
+  // triangles is round to 1.4% in 10 steps).
+  const double dt = 0.05;
+  SphereMap out;
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> solver;
+  solver.cholmod().print = 0;
+  for (; out.iterations < max_iterations; ++out.iterations) {
+    const Eigen::VectorXd m = lumped_mass(X, G);
+    SparseMatrix A = dt * L;
+    A.diagonal() += m;
+    if (out.iterations == 0) solver.analyzePattern(A);
+    solver.factorize(A);
+    if (solver.info() != Eigen::Success) throw SolverError("polycube: the conformal sphere's system is not positive definite");
+    Eigen::MatrixXd next = solver.solve(m.asDiagonal() * X);
+    if (!next.allFinite()) throw SolverError("polycube: the conformal sphere's flow is not finite");
+    normalize(next, lumped_mass(next, G));
+    const double moved = (next - X).rowwise().norm().maxCoeff();
+    X = std::move(next);
+    if (moved < tolerance) break;
+  }
+  const Eigen::VectorXd m = lumped_mass(X, G);
+  X = (X * whitening(X, m)).eval();
+  out.radius_spread = radius_spread(X);
+  out.X = Positions::Zero(V.rows(), 3);
+  for (std::size_t i = 0; i < global.size(); ++i)
+    out.X.row(global[i]) = X.row(static_cast<Eigen::Index>(i)).normalized();
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = out.X.row(F(f, 0)), b = out.X.row(F(f, 1)), c = out.X.row(F(f, 2));
+    if (!(a.dot(b.cross(c)) > 0)) ++out.n_folded;
+  }
+  return out;
+}
+
+} // namespace dihedra::apps::detail
