@@ -13,6 +13,7 @@
 // --deformation-steps 0 starts flattening from the source instead of the deformation;
 // --free-deformation-steps N labels a label-free deformation of the source instead (PolycubeOptions).
 // --deformed-angles flattens towards the deformed start's angles (PolycubeOptions::deformed_angles).
+// --cube-labels labels a cube's six patches on a conformal sphere (PolycubeOptions::cube_labels).
 // --absorb-turn-conflicts relabels where a patch boundary turns against its pair (PolycubeOptions::absorb_turn_conflicts).
 // --snap-patches holds every patch on its plane after reconstruction (reconstruct::Options::snap_patches).
 // --untangle mends the tets a field that did not flatten leaves inverted (reconstruct::Options::untangle;
@@ -21,7 +22,7 @@
 // Flattening stops when TetGen, the set-up and flattening have taken the budget (--timeout less
 // 15 s); the iterate reached is reconstructed, as `angles-flatten --time-limit --best-effort` does.
 // Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--free-deformation-steps N]
-//                 [--deformed-angles] [--absorb-turn-conflicts] [--snap-patches] [--untangle]
+//                 [--deformed-angles] [--absorb-turn-conflicts] [--cube-labels] [--snap-patches] [--untangle]
 //                 [--no-dataset] [--no-spheres]
 //                 [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
@@ -74,6 +75,7 @@ double g_smoothing = -1;   ///< --smoothing W: weight of the automatic labels' s
 int g_deformation_steps = -1;  ///< --deformation-steps N: the start deformation's Newton steps (0: from the source)
 bool g_deformed_angles = false;  ///< --deformed-angles: flatten towards the deformed start's angles
 bool g_absorb = false;  ///< --absorb-turn-conflicts: PolycubeOptions::absorb_turn_conflicts
+bool g_cube = false;  ///< --cube-labels: PolycubeOptions::cube_labels
 bool g_snap = false;  ///< --snap-patches: reconstruct::Options::snap_patches
 bool g_untangle = false;  ///< --untangle: reconstruct::Options::untangle
 int g_free_steps = -1;         ///< --free-deformation-steps N: the label-free deformation's steps (0: labels from the source)
@@ -102,6 +104,7 @@ Row run(const std::string& path, long target_tets, double budget) {
   if (g_free_steps >= 0) po.free_deformation_iterations = g_free_steps;
   po.deformed_angles = g_deformed_angles;
   po.absorb_turn_conflicts = g_absorb;
+  po.cube_labels = g_cube;
   const auto prep = dihedra::apps::prepare_polycube(field, {}, po);
   r.t_edit = since(t);
   r.genus = prep.genus;
@@ -229,6 +232,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--snap-patches")) g_snap = true;
     else if (!std::strcmp(argv[i], "--untangle")) g_untangle = true;
     else if (!std::strcmp(argv[i], "--absorb-turn-conflicts")) g_absorb = true;
+    else if (!std::strcmp(argv[i], "--cube-labels")) g_cube = true;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;
     else if (!std::strcmp(argv[i], "--no-spheres")) spheres = false;
     else if (!std::strcmp(argv[i], "--sphere")) dataset = false;

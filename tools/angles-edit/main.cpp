@@ -75,7 +75,10 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
             r.n_vertices_added, r.n_tets_added);
   cli::note("polycube: boundary edges {} flat (pi), {} convex (pi/2), {} concave (3pi/2); theta_b {:.4f} rad", r.n_flat_edges,
             r.n_convex_edges, r.n_concave_edges, r.theta_bound);
-  if (opt.free_deformation_iterations > 0)
+  if (opt.cube_labels)
+    cli::note("polycube: cube labels on a conformal sphere ({} flow steps, radius spread {:.3g}, {} triangles folded); "
+              "the field turned into the labels' frame", r.sphere_iterations, r.sphere_radius_spread, r.sphere_folded);
+  if (opt.free_deformation_iterations > 0 && !opt.cube_labels)
     cli::note("polycube: labels and convexity {}", r.free_deformation_iterations > 0
         ? fmt::format("from a locally injective deformation towards some polycube ({} Newton steps, no labels)", r.free_deformation_iterations)
         : std::string("from the source (the free-axis deformation made no step)"));
@@ -112,6 +115,11 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("labels.boundary_faces", r.n_boundary_faces);
   st.set("labels.relabelled", r.n_relabelled);
   st.set("labels.tries", r.n_label_tries);
+  if (opt.cube_labels) {
+    st.set("labels.sphere.steps", r.sphere_iterations);
+    st.set("labels.sphere.radius_spread", V{r.sphere_radius_spread});
+    st.set("labels.sphere.folded", r.sphere_folded);
+  }
   st.set("labels.patches", r.n_patches);
   st.set("labels.invalid_patches", r.n_invalid_patches);
   st.set("labels.height_conflicts", r.n_height_conflicts);
@@ -218,6 +226,10 @@ int main(int argc, char** argv) {
   polycube->add_flag("--absorb-turn-conflicts", pc.absorb_turn_conflicts,
                      "automatic labels: where a patch-boundary edge turns against its chain's convexity, one of its faces joins "
                      "the other's patch (no polycube switches convexity between two patches without a third)");
+  polycube->add_flag("--cube-labels", pc.cube_labels,
+                     "automatic labels: a cube's six patches instead of the nearest axes (the surface mapped conformally onto "
+                     "the sphere, each triangle labelled by the cube face in whose cone it lies there): the coarsest polycube, "
+                     "valid for any genus-0 surface, where the nearest-axis labels have turn conflicts");
   polycube->add_flag("--cleanup", pc.cleanup_given_labels, "clean up given labels too (automatic labels always are)");
   polycube->add_option("--stats", stats_path, "write a JSON summary (labels, splits, genus, seconds)");
   auto* info = app.add_subcommand("info", "print the sections, counts, topology and constraint residuals of a field");
