@@ -489,6 +489,32 @@ TEST_CASE("conformal sphere: a dumbbell's boundary flows onto the unit sphere wi
   }
 }
 
+TEST_CASE("conformal sphere on surfaces of ../shared/data: round ones fold nothing, knight_libigl's pinching flow keeps "
+          "its least folded iterate") {
+  const auto shared = test::shared_data();
+  if (!shared) {
+    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or missing");
+    return;
+  }
+  for (const std::string name : {"bunny_libigl.off", "homer_cgal.off", "knight_libigl.off"}) {
+    const std::string path = *shared + "/surface/" + name;
+    if (!std::filesystem::exists(path)) {
+      MESSAGE("skipped: no surface/" << name);
+      continue;
+    }
+    const TriangleMesh surface = format::read_surface(path);
+    const apps::detail::SphereMap sphere = apps::detail::conformal_sphere(surface.V, surface.F);
+    INFO(name << ": " << sphere.iterations << " steps, radius spread " << sphere.radius_spread << ", folded " << sphere.n_folded);
+    REQUIRE(sphere.X.allFinite());
+    if (name == "knight_libigl.off") {  // 1000 triangles, thin parts: every one folded after 100 steps of the flow
+      CHECK(sphere.n_folded <= 2);
+    } else {
+      CHECK(sphere.n_folded == 0);
+      CHECK(sphere.radius_spread < 0.1);
+    }
+  }
+}
+
 TEST_CASE("polycube cube labels: a dumbbell (concave waist) becomes a cube, its ends the +-X faces") {
   const TetMesh m = dumbbell(6);
   REQUIRE(angles::tet_quality(m.V, m.T).n_inverted == 0);
@@ -518,6 +544,30 @@ TEST_CASE("polycube cube labels: a dumbbell (concave waist) becomes a cube, its 
     CHECK(l.label == (x > 0 ? 0 : 1));
   }
   CHECK(caps >= 8);
+}
+
+TEST_CASE("polycube cube labels: a boundary that is not a sphere is refused (a frame of genus 1, two balls)") {
+  // A 3 x 3 x 1 box without its middle cell's tets: a square ring, genus 1.
+  const TetMesh box = apps::box_mesh(3, 3, 1, Eigen::Vector3d::Zero(), Eigen::Vector3d(3, 3, 1));
+  std::vector<Eigen::RowVector4i> kept;
+  for (Eigen::Index t = 0; t < box.T.rows(); ++t) {
+    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+    for (int k = 0; k < 4; ++k) c += box.V.row(box.T(t, k)) / 4;
+    if (!(c[0] > 1 && c[0] < 2 && c[1] > 1 && c[1] < 2)) kept.push_back(box.T.row(t));
+  }
+  TetMesh ring{box.V, TetIndices(static_cast<Eigen::Index>(kept.size()), 4)};
+  for (std::size_t t = 0; t < kept.size(); ++t) ring.T.row(static_cast<Eigen::Index>(t)) = kept[t];
+  // Two balls side by side: two components.
+  const TetMesh ball = apps::ball_mesh(2);
+  TetMesh two{Positions(2 * ball.V.rows(), 3), TetIndices(2 * ball.T.rows(), 4)};
+  two.V << ball.V, ball.V.rowwise() + Eigen::RowVector3d(3, 0, 0);
+  two.T << ball.T, ball.T.array() + static_cast<int>(ball.V.rows());
+  apps::PolycubeOptions o;
+  o.cube_labels = true;
+  for (const auto& [mesh, what] : {std::pair{ring, "genus 1"}, std::pair{two, "several components"}}) {
+    format::AngleField field = angles::angle_field_of(mesh);
+    CHECK_THROWS_WITH_AS(apps::prepare_polycube(field, {}, o), doctest::Contains(what), InvalidInput);
+  }
 }
 
 TEST_CASE("polycube deformed angles: flattening goes towards the deformed start's angles and changes them less") {
@@ -772,6 +822,15 @@ std::string box_obj(double turn_deg, const char* odd_group = nullptr) {
 }
 } // namespace
 
+namespace {
+// The number after the first `"key": ` at or after `from` in a --stats summary.
+double json_number(const std::string& json, std::size_t from, const std::string& key) {
+  const auto k = json.find("\"" + key + "\": ", from);
+  REQUIRE(k != std::string::npos);
+  return std::atof(json.c_str() + k + key.size() + 4);
+}
+} // namespace
+
 #ifdef DIHEDRA_WITH_TETGEN
 TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free-deformation-steps 100 [--deformed-angles]] --deformation-steps 100 | "
           "angles-flatten | angles2mesh [--snap-patches]") {
@@ -796,11 +855,7 @@ TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free
     const std::string edit = test::slurp(dir + "/edit.json");
     const auto at = edit.find("\"deformation\"");
     REQUIRE(at != std::string::npos);
-    const auto count = [&](const std::string& key) {
-      const auto k = edit.find("\"" + key + "\": ", at);
-      REQUIRE(k != std::string::npos);
-      return std::atoi(edit.c_str() + k + key.size() + 4);
-    };
+    const auto count = [&](const std::string& key) { return static_cast<int>(json_number(edit, at, key)); };
     CHECK(count("steps") > 0);
     CHECK((count("free_steps") > 0) == !free.empty());
     CHECK((edit.find("\"target_angles\": \"deformed\"") != std::string::npos) == deformed_angles);
@@ -814,6 +869,40 @@ TEST_CASE("polycube pipeline from the deformations: angles-edit polycube [--free
     CHECK((rec.find("\"applied\": true") != std::string::npos) == deformed_angles);
     if (deformed_angles) CHECK(deviation < 1e-9);  // snapped: every patch's coordinate is one number
   }
+}
+
+TEST_CASE("polycube pipeline with cube labels: angles-edit polycube --cube-labels --deformation-steps 100 | angles-flatten | "
+          "angles2mesh --snap-patches") {
+  if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
+    MESSAGE("skipped: the tools are not built");
+    return;
+  }
+  const std::string dir = test::temp_dir() + "/cube_labels", sphere = test::source_dir() + "/data/sphere.off";
+  std::filesystem::create_directories(dir);
+  const std::string cmd = test::tool("mesh2angles") + " -q " + sphere + " | " + test::tool("angles-edit") +
+                          " -q polycube --cube-labels --deformation-steps 100 --deformed-angles --write-labels " + dir +
+                          "/used.labels --stats " + dir + "/edit.json | " + test::tool("angles-flatten") + " -q | " +
+                          test::tool("angles2mesh") + " -q --snap-patches -o " + dir + "/cube.mesh";
+  std::string log;
+  const int rc = test::run_command("bash -o pipefail -c '" + cmd + "'", &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  const std::string edit = test::slurp(dir + "/edit.json");
+  INFO(edit);
+  CHECK(edit.find("\"source\": \"cube\"") != std::string::npos);
+  const auto sphere_at = edit.find("\"sphere\": {");
+  REQUIRE(sphere_at != std::string::npos);
+  const auto number = [&](const std::string& key) { return json_number(edit, sphere_at, key); };
+  CHECK(number("steps") > 0);
+  CHECK(number("folded") == 0);
+  CHECK(number("radius_spread") < 0.5);
+  const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
+  CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
+  const auto used = format::labels_for_boundary(format::read_label_file(dir + "/used.labels"), cube.T, "used.labels");
+  std::set<int> axes;
+  for (const auto& l : used) axes.insert(l.label);
+  CHECK(axes.size() == 6);
+  CHECK(apps::normal_deviation(cube.V, cube.T, used).max_deg < 1e-9);  // snapped onto the patch planes
 }
 
 TEST_CASE("polycube: OBJ groups named by axis are the labels (mesh2angles | angles-edit polycube | ... | angles2mesh)") {

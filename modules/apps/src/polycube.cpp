@@ -841,19 +841,52 @@ std::vector<int> automatic_labels(const Surface& s, const Positions& V, const Po
 // (conformal_sphere), each triangle labelled by the cube face whose cone holds its centroid
 // there. The six cones cut six disks in a cube's arrangement from the sphere, so the labelling
 // is a cube's, all of its patch boundaries convex, for any genus-0 surface; of the frames of
-// label_frames, the one whose labels fit the source normals best (largest sum of n . axis over
+// label_frames, the one whose patch boundaries run least through concave regions of the source
+// (concave_turning), then whose labels fit the source normals best (largest sum of n . axis over
 // the area vectors). Returns that frame R: the labels are axes of V R (R^T applied to every
 // vertex), and `sphere` the sphere positions in it (rows of the surface's vertices; the others
 // are 0), the geometry the convexity is read from.
+// How much of the labelling's patch boundaries is concave in V: the sum of length x bending over
+// the patch-boundary edges where the surface bends inwards. Every edge between two of a cube's
+// patches is convex, so the deformation and flattening must turn these over; where they do not,
+// the start of flattening keeps turn conflicts (homer_cgal: 4 after the labelled deformation).
+double concave_turning(const Surface& s, const std::vector<Eigen::Vector3d>& unit_normals, const Positions& V,
+                       const std::vector<int>& lab) {
+  double total = 0;
+  for (int f = 0; f < static_cast<int>(lab.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int g = s.adj[f][k];
+      if (g < f || lab[g] == lab[f]) continue;
+      const double length = (V.row(s.F(f, (k + 1) % 3)) - V.row(s.F(f, k))).norm();
+      total += length * std::max(0.0, -bending(s, unit_normals, V, f, k));
+    }
+  return total;
+}
+
+// Cube labels need one closed surface of genus 0, the sphere's topology: connected, and
+// V - E + F = 2 (E = 3F / 2 on a closed triangle surface).
+void require_sphere_topology(const Surface& s) {
+  const int nf = static_cast<int>(s.F.rows());
+  if (find_patches(s, std::vector<int>(static_cast<std::size_t>(nf), 0)).count() > 1)  // one label: the components
+    throw InvalidInput("polycube: cube labels need a connected boundary (this one has several components)");
+  const long long n_vertices = std::count_if(s.vfaces.begin(), s.vfaces.end(), [](const auto& f) { return !f.empty(); });
+  const long long chi = n_vertices - 3LL * nf / 2 + nf;
+  if (chi != 2)
+    throw InvalidInput(fmt::format("polycube: cube labels need a genus-0 boundary (this one has genus {}); use the "
+                                   "automatic or given labels", (2 - chi) / 2));
+}
+
 Eigen::Matrix3d cube_labels(const Surface& s, const Positions& V, const PolycubeOptions& o, std::vector<int>& lab,
                             Positions& sphere, PolycubeReport& report) {
+  require_sphere_topology(s);
   const auto map = detail::conformal_sphere(V, s.F);
   report.sphere_iterations = map.iterations;
   report.sphere_radius_spread = map.radius_spread;
   report.sphere_folded = map.n_folded;
   const auto N = face_normals(s, V);
+  const auto unit_normals = unit_face_normals(s, V);
   const int nf = static_cast<int>(s.F.rows());
-  double best_fit = -std::numeric_limits<double>::infinity();
+  std::pair<double, double> best{std::numeric_limits<double>::infinity(), 0};  // (concave turning, -fit)
   Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
   for (const auto& R : label_frames(o.max_label_frames)) {
     ++report.n_label_tries;
@@ -864,8 +897,9 @@ Eigen::Matrix3d cube_labels(const Surface& s, const Positions& V, const Polycube
       trial[f] = nearest_axis(R.transpose() * centroid);
       fit += (R.transpose() * N[f]).dot(format::axis_of_label(trial[f]));
     }
-    if (fit > best_fit) {
-      best_fit = fit;
+    const std::pair<double, double> key{concave_turning(s, unit_normals, V, trial), -fit};
+    if (key < best) {
+      best = key;
       lab = std::move(trial);
       frame = R;
     }

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "polycube_sphere.hpp"
 
-#include <dihedra/core/errors.hpp>
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
@@ -54,6 +53,18 @@ void normalize(Eigen::MatrixXd& X, const Eigen::VectorXd& m) {
   X = (X.rowwise() - centre) / std::sqrt(area);
 }
 
+// Triangles that the central projection onto the sphere turns over (or flattens): those that do
+// not see the centre on their inner side. A linear map of positive determinant (the whitening)
+// keeps the count.
+int folded(const Eigen::MatrixXd& X, const Eigen::MatrixXi& F) {
+  int n = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = X.row(F(f, 0)), b = X.row(F(f, 1)), c = X.row(F(f, 2));
+    if (!(a.dot(b.cross(c)) > 0)) ++n;
+  }
+  return n;
+}
+
 double radius_spread(const Eigen::MatrixXd& X) {
   const Eigen::VectorXd r = X.rowwise().norm();
   return (r.maxCoeff() - r.minCoeff()) / r.mean();
@@ -94,30 +105,36 @@ SphereMap conformal_sphere(const Positions& V, const TriIndices& F, int max_iter
   SphereMap out;
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> solver;
   solver.cholmod().print = 0;
-  for (; out.iterations < max_iterations; ++out.iterations) {
+  // The flow can pinch a thin part and then degenerate (knight_libigl's 1000 triangles: every
+  // one folded after 100 steps, not finite after 400), so the iterate that the projection folds
+  // least is kept, the later one of equals.
+  Eigen::MatrixXd best = X;
+  int best_folded = folded(X, G);
+  for (int step = 1; step <= max_iterations; ++step) {
     const Eigen::VectorXd m = lumped_mass(X, G);
     SparseMatrix A = dt * L;
     A.diagonal() += m;
-    if (out.iterations == 0) solver.analyzePattern(A);
+    if (step == 1) solver.analyzePattern(A);
     solver.factorize(A);
-    if (solver.info() != Eigen::Success) throw SolverError("polycube: the conformal sphere's system is not positive definite");
+    if (solver.info() != Eigen::Success) break;
     Eigen::MatrixXd next = solver.solve(m.asDiagonal() * X);
-    if (!next.allFinite()) throw SolverError("polycube: the conformal sphere's flow is not finite");
+    if (!next.allFinite()) break;
     normalize(next, lumped_mass(next, G));
+    if (!next.allFinite()) break;
     const double moved = (next - X).rowwise().norm().maxCoeff();
     X = std::move(next);
+    out.iterations = step;
+    if (const int n = folded(X, G); n <= best_folded) best_folded = n, best = X;
     if (moved < tolerance) break;
   }
+  X = std::move(best);
   const Eigen::VectorXd m = lumped_mass(X, G);
   X = (X * whitening(X, m)).eval();
   out.radius_spread = radius_spread(X);
+  out.n_folded = folded(X, G);
   out.X = Positions::Zero(V.rows(), 3);
   for (std::size_t i = 0; i < global.size(); ++i)
     out.X.row(global[i]) = X.row(static_cast<Eigen::Index>(i)).normalized();
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = out.X.row(F(f, 0)), b = out.X.row(F(f, 1)), c = out.X.row(F(f, 2));
-    if (!(a.dot(b.cross(c)) > 0)) ++out.n_folded;
-  }
   return out;
 }
 

@@ -18,9 +18,11 @@ struct SphereMap {
 /// Conformalized mean curvature flow (Kazhdan, Solomon and Ben-Chen 2012): implicit steps
 /// (M_t + dt L_0) X_{t+1} = M_t X_t with the cotangent stiffness L_0 of the input and the lumped
 /// mass M_t of the current surface, each step re-centred and scaled to unit area, until no
-/// vertex moves by `tolerance` in a step (or `max_iterations`); then made isotropic (its
-/// area-weighted second moments) and projected from its centre onto the sphere. A genus-0
-/// surface flows towards a round, star-shaped one; protrusions shrink, so their regions are small.
+/// vertex moves by `tolerance` in a step (or `max_iterations`, or the step fails); of the
+/// iterates, the one whose projection folds fewest triangles (a thin part can pinch and the flow
+/// degenerate) is made isotropic (its area-weighted second moments) and projected from its centre
+/// onto the sphere. A genus-0 surface flows towards a round, star-shaped one; protrusions shrink,
+/// so their regions are small.
 /// `F`: closed manifold triangles over the rows of V.
 [[nodiscard]] SphereMap conformal_sphere(const Positions& V, const TriIndices& F, int max_iterations = 100,
                                          double tolerance = 1e-3);
