@@ -317,28 +317,39 @@ double backtrack(const DeformationEnergy& energy, Eigen::MatrixXd& X, const Eige
 
 namespace {
 
-/// Projected Newton steps on `energy` from X, at most `iterations` split over kRounds rounds; the
-/// weight of the alignment terms relative to volume / boundary area (at 1, the whole boundary
-/// folded back costs twice the volume, about what stretching every tet to twice its length along
-/// one axis costs) grows geometrically from kFirstWeight to kLastWeight. `per_round(r)` is
-/// called before round r (the free axes' smoothing). Every accepted step lowers the energy, so
-/// every iterate is an immersion. Returns the steps taken.
+/// How the weight of the alignment terms, relative to volume / boundary area (at 1, the whole
+/// boundary folded back costs twice the volume, about what stretching every tet to twice its
+/// length along one axis costs), grows geometrically from `first` to `last` over `rounds`.
+struct WeightSchedule {
+  double first, last;
+  int rounds;
+};
+/// The labelled deformation's: up to 1e5, where the alignment dominates and the patches come
+/// within 4e-4 of the diagonal of their planes (dino_cgal with cube labels; 3.4e-2 when it
+/// stopped at 1e3 after 5 rounds, and flattening from there did not converge in 230 s, from
+/// here in 3.5 s). The free-axis deformation's ends at 1e3: its labels are read, not imposed.
+constexpr WeightSchedule kLabelledSchedule{0.1, 1e5, 7}, kFreeAxisSchedule{0.1, 1e3, 5};
+
+/// Projected Newton steps on `energy` from X, at most `iterations` split over the schedule's
+/// rounds. `per_round(r, rounds)` is called before round r (the free axes' smoothing). Every
+/// accepted step lowers the energy, so every iterate is an immersion. Returns the steps taken.
 template <class PerRound>
-int descend(DeformationEnergy& energy, Eigen::MatrixXd& X, double volume_over_area, int iterations, PerRound per_round) {
-  constexpr double kFirstWeight = 0.1, kLastWeight = 1e3, kRegularization = 1e-8;
-  constexpr int kRounds = 5;
+int descend(DeformationEnergy& energy, Eigen::MatrixXd& X, double volume_over_area, int iterations,
+            const WeightSchedule& schedule, PerRound per_round) {
+  constexpr double kRegularization = 1e-8;
   constexpr double kSettled = 1e-4;  // a round ends after a step that lowers E by less than this fraction
   const int n = static_cast<int>(3 * X.rows());
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> solver;
   solver.cholmod().print = 0;
   HessianAssembly assembly(energy, n);
   solver.analyzePattern(assembly.A);
-  const int steps_per_round = std::max(1, iterations / kRounds);
+  const int rounds = schedule.rounds;
+  const int steps_per_round = std::max(1, iterations / rounds);
   std::vector<double> H;
   int taken = 0;
-  for (int round = 0; round < kRounds; ++round) {
-    per_round(round, kRounds);
-    energy.alignment = kFirstWeight * std::pow(kLastWeight / kFirstWeight, double(round) / (kRounds - 1)) * volume_over_area;
+  for (int round = 0; round < rounds; ++round) {
+    per_round(round, rounds);
+    energy.alignment = schedule.first * std::pow(schedule.last / schedule.first, double(round) / (rounds - 1)) * volume_over_area;
     for (int it = 0; it < steps_per_round; ++it) {
       Eigen::MatrixXd g;
       const double E = energy.value(X, &g, &H);
@@ -396,7 +407,7 @@ Deformation polycube_deformation(const Positions& V0, const Positions& start, co
   if (!(area > 0) || result.n_inverted > 0) return result;
   Eigen::MatrixXd X = start;
   DeformationEnergy energy{T, rest, faces, sides};
-  result.iterations = descend(energy, X, total_volume(rest) / area, iterations, [](int, int) {});
+  result.iterations = descend(energy, X, total_volume(rest) / area, iterations, kLabelledSchedule, [](int, int) {});
   result.V = X;
   result.n_inverted = count_not_positive(result.V, T);
   return result;
@@ -438,7 +449,7 @@ Deformation free_axis_deformation(const Positions& V0, const TetIndices& T, cons
   const auto per_round = [&](int round, int rounds) {
     set_smoothing(faces, rest_area, 0.3 * std::pow(0.01 / 0.3, double(round) / (rounds - 1)));
   };
-  result.iterations = descend(energy, X, total_volume(rest) / area, iterations, per_round);
+  result.iterations = descend(energy, X, total_volume(rest) / area, iterations, kFreeAxisSchedule, per_round);
   result.V = X;
   result.n_inverted = count_not_positive(result.V, T);
   return result;
