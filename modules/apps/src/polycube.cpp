@@ -1189,7 +1189,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
     const SplitMesh m = split_until_clean(sp, tb, options, report);
     finish_field(field, sp, m, tb, options, report);
     const Positions& start = *field.positions;
-    if (!options.absorb_turn_conflicts || options.cube_labels || report.n_turn_conflicts == 0 || pass == 2) break;
+    if (!options.absorb_turn_conflicts || report.n_turn_conflicts == 0 || pass == 2) break;
     std::vector<int> lab2 = m.lab;
     LabellingScore sc = score(m.s, start, lab2, true);
     if (absorb_in_rounds(m.s, start, lab2, sc, options, true) == 0) break;

@@ -68,7 +68,9 @@ struct PolycubeOptions {
   /// surface mapped conformally onto the sphere, each triangle labelled by the cube face whose
   /// cone holds it there. Six patches in a cube's arrangement, all boundaries convex, for any
   /// genus-0 surface: the coarsest polycube, valid where the nearest-axis labels of an organic
-  /// surface have turn conflicts that no polycube realizes.
+  /// surface have turn conflicts that no polycube realizes. The frame is the one of the label
+  /// frames whose patch boundaries cross the least concave turning of the source; the field is
+  /// turned into it. Throws InvalidInput when the boundary is not one genus-0 surface.
   bool cube_labels = false;
 };
 
