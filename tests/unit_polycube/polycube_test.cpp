@@ -754,6 +754,28 @@ TEST_CASE("polycube: the torus of ../shared/data (genus 1) is marked, reconstruc
   CHECK(o.max_angle_diff_deg < 1.0);
   CHECK(o.deviation.max_deg < 1.0);
 }
+
+TEST_CASE("polycube cube labels: hand_cgal of ../shared/data (TetGen), whose nearest-axis labels never converged, becomes a cube") {
+  const auto shared = test::shared_data();
+  if (!shared || !std::filesystem::exists(*shared + "/surface/hand_cgal.off")) {
+    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no surface/hand_cgal.off");
+    return;
+  }
+  const TetMesh mesh = angles::tetrahedralize(format::read_surface(*shared + "/surface/hand_cgal.off"));
+  apps::PolycubeOptions options;
+  options.cube_labels = true;
+  options.deformation_iterations = 300;
+  options.deformed_angles = true;
+  const Outcome o = polycube(angles::angle_field_of(mesh), {}, options);
+  INFO("sphere: " << o.prep.sphere_iterations << " steps, folded " << o.prep.sphere_folded << "; deformation "
+                  << o.prep.deformation_iterations << " steps, plane gap " << o.prep.deformation_gap);
+  CHECK(o.prep.label_source == "cube");
+  CHECK(o.prep.sphere_folded <= 1);  // measured: 1 triangle folded by the projection; the cleanup absorbs it
+  CHECK(o.prep.n_patches == 6);
+  CHECK(o.prep.n_turn_conflicts == 0);
+  CHECK(o.prep.deformation_gap < 1e-3);  // the labelled deformation's last rounds (w up to 1e5)
+  check_cube(o, "hand_cgal");
+}
 #endif
 
 TEST_CASE("polycube pipeline as a user runs it: mesh2angles --labels | angles-edit polycube | angles-flatten | angles2mesh") {
