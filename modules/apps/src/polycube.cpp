@@ -837,15 +837,6 @@ std::vector<int> automatic_labels(const Surface& s, const Positions& V, const Po
   return best;
 }
 
-// Cube labels (PolycubeOptions::cube_labels): the surface mapped conformally onto the sphere
-// (conformal_sphere), each triangle labelled by the cube face whose cone holds its centroid
-// there. The six cones cut six disks in a cube's arrangement from the sphere, so the labelling
-// is a cube's, all of its patch boundaries convex, for any genus-0 surface; of the frames of
-// label_frames, the one whose patch boundaries run least through concave regions of the source
-// (concave_turning), then whose labels fit the source normals best (largest sum of n . axis over
-// the area vectors). Returns that frame R: the labels are axes of V R (R^T applied to every
-// vertex), and `sphere` the sphere positions in it (rows of the surface's vertices; the others
-// are 0), the geometry the convexity is read from.
 // How much of the labelling's patch boundaries is concave in V: the sum of length x bending over
 // the patch-boundary edges where the surface bends inwards. Every edge between two of a cube's
 // patches is convex, so the deformation and flattening must turn these over; where they do not,
@@ -876,6 +867,15 @@ void require_sphere_topology(const Surface& s) {
                                    "automatic or given labels", (2 - chi) / 2));
 }
 
+// Cube labels (PolycubeOptions::cube_labels): the surface mapped conformally onto the sphere
+// (conformal_sphere), each triangle labelled by the cube face whose cone holds its centroid
+// there. The six cones cut six disks in a cube's arrangement from the sphere, so the labelling
+// is a cube's, all of its patch boundaries convex, for any genus-0 surface; of the frames of
+// label_frames, the one whose patch boundaries run least through concave regions of the source
+// (concave_turning), then whose labels fit the source normals best (largest sum of n . axis over
+// the area vectors). Returns that frame R: the labels are axes of V R (R^T applied to every
+// vertex), and `sphere` the sphere positions in it (rows of the surface's vertices; the others
+// are 0), the geometry the convexity is read from.
 Eigen::Matrix3d cube_labels(const Surface& s, const Positions& V, const PolycubeOptions& o, std::vector<int>& lab,
                             Positions& sphere, PolycubeReport& report) {
   require_sphere_topology(s);
@@ -1045,12 +1045,6 @@ SplitMesh split_until_clean(Splitter& sp, double tb, const PolycubeOptions& opti
   return m;
 }
 
-bool is_immersion(const Positions& X, const TetIndices& T) {
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    if (!(signed_volume(X, T.row(t).transpose()) > 0)) return false;
-  return true;
-}
-
 // The field of the split mesh: tets, source positions, source angles, labels, edge sums and
 // theta_b; then VPOS, the start of flattening (the split shape, then the labelled deformation
 // from there), its turn conflicts, and with options.deformed_angles its angles as DIHA. VPOS is
@@ -1095,7 +1089,7 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
   // The shape is not an immersion when only its boundary was moved (cube labels: the sphere);
   // the deformation then starts from the source.
   Positions start = sp.shape_positions();
-  if (!is_immersion(start, field.tets)) start = *field.positions;
+  if (count_not_positive(start, field.tets) > 0) start = *field.positions;
   report.deformation_gap = patch_plane_gap(s, P, start);
   if (options.deformation_iterations > 0) {
     auto d = detail::polycube_deformation(*field.positions, start, field.tets, field.face_labels, field.edge_sums,
