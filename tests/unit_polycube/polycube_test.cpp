@@ -489,8 +489,7 @@ TEST_CASE("conformal sphere: a dumbbell's boundary flows onto the unit sphere wi
   }
 }
 
-TEST_CASE("conformal sphere on surfaces of ../shared/data: round ones fold nothing, knight_libigl's pinching flow keeps "
-          "its least folded iterate") {
+TEST_CASE("conformal sphere on surfaces of ../shared/data: nothing folded, knight_libigl's pinching flow included") {
   const auto shared = test::shared_data();
   if (!shared) {
     MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or missing");
@@ -506,12 +505,10 @@ TEST_CASE("conformal sphere on surfaces of ../shared/data: round ones fold nothi
     const apps::detail::SphereMap sphere = apps::detail::conformal_sphere(surface.V, surface.F);
     INFO(name << ": " << sphere.iterations << " steps, radius spread " << sphere.radius_spread << ", folded " << sphere.n_folded);
     REQUIRE(sphere.X.allFinite());
-    if (name == "knight_libigl.off") {  // 1000 triangles, thin parts: every one folded after 100 steps of the flow
-      CHECK(sphere.n_folded <= 2);
-    } else {
-      CHECK(sphere.n_folded == 0);
-      CHECK(sphere.radius_spread < 0.1);
-    }
+    CHECK(sphere.n_folded == 0);  // after the local untangling
+    // knight_libigl: 1000 triangles with thin parts; every one was folded after 100 steps of the
+    // flow before the least folded iterate was kept.
+    if (name != "knight_libigl.off") CHECK(sphere.radius_spread < 0.1);
   }
 }
 
@@ -770,7 +767,7 @@ TEST_CASE("polycube cube labels: hand_cgal of ../shared/data (TetGen), whose nea
   INFO("sphere: " << o.prep.sphere_iterations << " steps, folded " << o.prep.sphere_folded << "; deformation "
                   << o.prep.deformation_iterations << " steps, plane gap " << o.prep.deformation_gap);
   CHECK(o.prep.label_source == "cube");
-  CHECK(o.prep.sphere_folded <= 1);  // measured: 1 triangle folded by the projection; the cleanup absorbs it
+  CHECK(o.prep.sphere_folded == 0);  // 1 before the local untangling
   CHECK(o.prep.n_patches == 6);
   CHECK(o.prep.n_turn_conflicts == 0);
   CHECK(o.prep.deformation_gap < 1e-3);  // the labelled deformation's last rounds (w up to 1e5)

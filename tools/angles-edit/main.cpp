@@ -79,7 +79,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
     cli::note("polycube: cube labels on a conformal sphere ({} flow steps, radius spread {:.3g}, {} triangles folded); "
               "the field turned into the labels' frame", r.sphere_iterations, r.sphere_radius_spread, r.sphere_folded);
   if (r.sphere_folded)
-    cli::warn("polycube: the sphere map folds {} boundary triangles (a thin part pinched in the flow): the cube labels "
+    cli::warn("polycube: the sphere map still folds {} boundary triangles after untangling them: the cube labels "
               "are cleaned up there and may not be a cube's", r.sphere_folded);
   if (opt.free_deformation_iterations > 0 && !opt.cube_labels)
     cli::note("polycube: labels and convexity {}", r.free_deformation_iterations > 0

@@ -65,6 +65,43 @@ int folded(const Eigen::MatrixXd& X, const Eigen::MatrixXi& F) {
   return n;
 }
 
+// Local untangling on the sphere: the vertices of folded triangles (and, when that does not do,
+// their rings, growing each time) move to the normalized mean of their neighbours, a few sweeps
+// at a time, until nothing is folded or 20 widenings. The flow itself flips small triangles
+// even where it ends round (cheburashka_libigl: 35 of 13334 at a radius spread of 0.02; a tiny
+// triangle's cotangent weights are negative and the fixed L_0 does not see that it turned).
+// X: unit rows. Returns the triangles still folded.
+int unfold(Eigen::MatrixXd& X, const Eigen::MatrixXi& F) {
+  std::vector<std::vector<int>> ring(static_cast<std::size_t>(X.rows()));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ring[F(f, k)].push_back(F(f, (k + 1) % 3));  // each neighbour once: closed surface
+  int n = folded(X, F);
+  for (int widen = 0; widen < 20 && n > 0; ++widen) {
+    std::vector<char> moving(ring.size(), 0);
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      const Eigen::Vector3d a = X.row(F(f, 0)), b = X.row(F(f, 1)), c = X.row(F(f, 2));
+      if (!(a.dot(b.cross(c)) > 0))
+        for (int k = 0; k < 3; ++k) moving[F(f, k)] = 1;
+    }
+    for (int w = 0; w < widen; ++w) {  // grow the region by one ring per widening
+      std::vector<char> grown = moving;
+      for (std::size_t v = 0; v < ring.size(); ++v)
+        if (moving[v])
+          for (const int u : ring[v]) grown[u] = 1;
+      moving = std::move(grown);
+    }
+    for (int sweep = 0; sweep < 10; ++sweep)
+      for (std::size_t v = 0; v < ring.size(); ++v) {
+        if (!moving[v]) continue;
+        Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+        for (const int u : ring[v]) mean += X.row(u);
+        if (mean.norm() > 0) X.row(static_cast<Eigen::Index>(v)) = mean.normalized();
+      }
+    n = folded(X, F);
+  }
+  return n;
+}
+
 double radius_spread(const Eigen::MatrixXd& X) {
   const Eigen::VectorXd r = X.rowwise().norm();
   return (r.maxCoeff() - r.minCoeff()) / r.mean();
@@ -131,10 +168,10 @@ SphereMap conformal_sphere(const Positions& V, const TriIndices& F, int max_iter
   const Eigen::VectorXd m = lumped_mass(X, G);
   X = (X * whitening(X, m)).eval();
   out.radius_spread = radius_spread(X);
-  out.n_folded = folded(X, G);
+  X.rowwise().normalize();
+  out.n_folded = unfold(X, G);
   out.X = Positions::Zero(V.rows(), 3);
-  for (std::size_t i = 0; i < global.size(); ++i)
-    out.X.row(global[i]) = X.row(static_cast<Eigen::Index>(i)).normalized();
+  for (std::size_t i = 0; i < global.size(); ++i) out.X.row(global[i]) = X.row(static_cast<Eigen::Index>(i));
   return out;
 }
 
