@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -83,6 +84,14 @@ void check_cube(const Outcome& o, const char* name) {
   CHECK(o.deviation.n_faces >= o.prep.n_boundary_faces);  // every boundary face (splits add some)
   CHECK(o.deviation.max_deg < 1.0);
   CHECK(o.max_angle_diff_deg < 1e-3);
+}
+
+// The path of `relative` under ../shared/data, or nullopt after saying that the test is skipped.
+std::optional<std::string> shared_file(const std::string& relative) {
+  const auto shared = test::shared_data();
+  if (shared && std::filesystem::exists(*shared + "/" + relative)) return *shared + "/" + relative;
+  MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no " << relative);
+  return std::nullopt;
 }
 
 // The labels of the field's boundary (what --write-labels writes).
@@ -490,18 +499,10 @@ TEST_CASE("conformal sphere: a dumbbell's boundary flows onto the unit sphere wi
 }
 
 TEST_CASE("conformal sphere on surfaces of ../shared/data: nothing folded, knight_libigl's pinching flow included") {
-  const auto shared = test::shared_data();
-  if (!shared) {
-    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or missing");
-    return;
-  }
   for (const std::string name : {"bunny_libigl.off", "homer_cgal.off", "knight_libigl.off"}) {
-    const std::string path = *shared + "/surface/" + name;
-    if (!std::filesystem::exists(path)) {
-      MESSAGE("skipped: no surface/" << name);
-      continue;
-    }
-    const TriangleMesh surface = format::read_surface(path);
+    const auto path = shared_file("surface/" + name);
+    if (!path) continue;
+    const TriangleMesh surface = format::read_surface(*path);
     const apps::detail::SphereMap sphere = apps::detail::conformal_sphere(surface.V, surface.F);
     INFO(name << ": " << sphere.iterations << " steps, radius spread " << sphere.radius_spread << ", folded " << sphere.n_folded);
     REQUIRE(sphere.X.allFinite());
@@ -552,11 +553,15 @@ TEST_CASE("polycube cube labels: a boundary that is not a sphere is refused (a f
     for (int k = 0; k < 4; ++k) c += box.V.row(box.T(t, k)) / 4;
     if (!(c[0] > 1 && c[0] < 2 && c[1] > 1 && c[1] < 2)) kept.push_back(box.T.row(t));
   }
-  TetMesh ring{box.V, TetIndices(static_cast<Eigen::Index>(kept.size()), 4)};
+  TetMesh ring;
+  ring.V = box.V;
+  ring.T.resize(static_cast<Eigen::Index>(kept.size()), 4);
   for (std::size_t t = 0; t < kept.size(); ++t) ring.T.row(static_cast<Eigen::Index>(t)) = kept[t];
   // Two balls side by side: two components.
   const TetMesh ball = apps::ball_mesh(2);
-  TetMesh two{Positions(2 * ball.V.rows(), 3), TetIndices(2 * ball.T.rows(), 4)};
+  TetMesh two;
+  two.V.resize(2 * ball.V.rows(), 3);
+  two.T.resize(2 * ball.T.rows(), 4);
   two.V << ball.V, ball.V.rowwise() + Eigen::RowVector3d(3, 0, 0);
   two.T << ball.T, ball.T.array() + static_cast<int>(ball.V.rows());
   apps::PolycubeOptions o;
@@ -701,12 +706,9 @@ TEST_CASE("polycube: absorbing turn conflicts lets cowhead_ipc_5k of ../shared/d
   // whole run takes 7 s here and about 2 minutes under the sanitizers).
   const bool quick = test::size_limited_suite();
   const std::string name = quick ? "octopus_libigl_1k.mesh" : "cowhead_ipc_5k.msh";
-  const auto shared = test::shared_data();
-  if (!shared || !std::filesystem::exists(*shared + "/tet/" + name)) {
-    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no tet/" << name);
-    return;
-  }
-  const format::AngleField source = angles::angle_field_of(format::read_tet_mesh(*shared + "/tet/" + name));
+  const auto path = shared_file("tet/" + name);
+  if (!path) return;
+  const format::AngleField source = angles::angle_field_of(format::read_tet_mesh(*path));
   apps::PolycubeOptions options;
   options.free_deformation_iterations = options.deformation_iterations = 50;
   options.deformed_angles = true;
@@ -734,12 +736,9 @@ TEST_CASE("polycube: absorbing turn conflicts lets cowhead_ipc_5k of ../shared/d
 
 #ifdef DIHEDRA_WITH_TETGEN
 TEST_CASE("polycube: the torus of ../shared/data (genus 1) is marked, reconstructed without inverted tets") {
-  const auto shared = test::shared_data();
-  if (!shared || !std::filesystem::exists(*shared + "/surface/torus_cinolib.obj")) {
-    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no surface/torus_cinolib.obj");
-    return;
-  }
-  const TetMesh mesh = angles::tetrahedralize(format::read_surface(*shared + "/surface/torus_cinolib.obj"));
+  const auto path = shared_file("surface/torus_cinolib.obj");
+  if (!path) return;
+  const TetMesh mesh = angles::tetrahedralize(format::read_surface(*path));
   const Outcome o = polycube(angles::angle_field_of(mesh));
   INFO("torus: tets " << o.n_tets << ", patches " << o.prep.n_patches << ", inverted " << o.inverted << ", normal deviation max "
                       << o.deviation.max_deg << " deg, flat vs reconstructed " << o.max_angle_diff_deg << " deg");
@@ -753,12 +752,9 @@ TEST_CASE("polycube: the torus of ../shared/data (genus 1) is marked, reconstruc
 }
 
 TEST_CASE("polycube cube labels: hand_cgal of ../shared/data (TetGen), whose nearest-axis labels never converged, becomes a cube") {
-  const auto shared = test::shared_data();
-  if (!shared || !std::filesystem::exists(*shared + "/surface/hand_cgal.off")) {
-    MESSAGE("skipped: DIHEDRA_SHARED_DATA is unset or has no surface/hand_cgal.off");
-    return;
-  }
-  const TetMesh mesh = angles::tetrahedralize(format::read_surface(*shared + "/surface/hand_cgal.off"));
+  const auto path = shared_file("surface/hand_cgal.off");
+  if (!path) return;
+  const TetMesh mesh = angles::tetrahedralize(format::read_surface(*path));
   apps::PolycubeOptions options;
   options.cube_labels = true;
   options.deformation_iterations = 300;
@@ -1119,12 +1115,9 @@ int patch_chords(const format::AngleField& f) {
 
 #ifdef DIHEDRA_WITH_TETGEN
 TEST_CASE("polycube set-up: no interior edge is left with both ends on one patch (knight of ../shared/data, TetGen)") {
-  const auto shared = test::shared_data();
-  if (!shared || !std::filesystem::exists(*shared + "/surface/knight_libigl.off")) {
-    MESSAGE("skipped: DIHEDRA_SHARED_DATA or surface/knight_libigl.off is missing");
-    return;
-  }
-  format::AngleField field = angles::angle_field_of(angles::tetrahedralize(format::read_surface(*shared + "/surface/knight_libigl.off")));
+  const auto path = shared_file("surface/knight_libigl.off");
+  if (!path) return;
+  format::AngleField field = angles::angle_field_of(angles::tetrahedralize(format::read_surface(*path)));
   const apps::PolycubeReport r = apps::prepare_polycube(field);
   INFO("patch chords split: " << r.n_split_patch_chord << ", flat tets split: " << r.n_split_flat_tet);
   CHECK(r.n_split_patch_chord > 0);  // TetGen leaves such edges on this organic surface

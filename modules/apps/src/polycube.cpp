@@ -854,17 +854,14 @@ double concave_turning(const Surface& s, const std::vector<Eigen::Vector3d>& uni
   return total;
 }
 
-// Cube labels need one closed surface of genus 0, the sphere's topology: connected, and
-// V - E + F = 2 (E = 3F / 2 on a closed triangle surface).
-void require_sphere_topology(const Surface& s) {
-  const int nf = static_cast<int>(s.F.rows());
-  if (find_patches(s, std::vector<int>(static_cast<std::size_t>(nf), 0)).count() > 1)  // one label: the components
+// Cube labels need one closed surface of genus 0, the sphere's topology (as build_topology
+// counts it: one boundary component, boundary Euler characteristic 2).
+void require_sphere_topology(const angles::TopologyReport& topology) {
+  if (topology.n_boundary_components > 1)
     throw InvalidInput("polycube: cube labels need a connected boundary (this one has several components)");
-  const long long n_vertices = std::count_if(s.vfaces.begin(), s.vfaces.end(), [](const auto& f) { return !f.empty(); });
-  const long long chi = n_vertices - 3LL * nf / 2 + nf;
-  if (chi != 2)
+  if (topology.boundary_euler != 2)
     throw InvalidInput(fmt::format("polycube: cube labels need a genus-0 boundary (this one has genus {}); use the "
-                                   "automatic or given labels", (2 - chi) / 2));
+                                   "automatic or given labels", topology.genus));
 }
 
 // Cube labels (PolycubeOptions::cube_labels): the surface mapped conformally onto the sphere
@@ -878,7 +875,6 @@ void require_sphere_topology(const Surface& s) {
 // are 0), the geometry the convexity is read from.
 Eigen::Matrix3d cube_labels(const Surface& s, const Positions& V, const PolycubeOptions& o, std::vector<int>& lab,
                             Positions& sphere, PolycubeReport& report) {
-  require_sphere_topology(s);
   const auto map = detail::conformal_sphere(V, s.F);
   report.sphere_iterations = map.iterations;
   report.sphere_radius_spread = map.radius_spread;
@@ -1126,6 +1122,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   const auto& source = !given.empty() ? given : field.face_labels;
   report.label_source = !given.empty() ? "file" : (!field.face_labels.empty() ? "field" : "automatic");
   Positions geometry = *field.positions;  // where the labels and the convexity are read
+  const angles::Topology source_topology = angles::build_topology(field.tets, n_vertices);
   if (!source.empty()) {
     std::map<Key3, int> index;
     for (int f = 0; f < nf; ++f) index[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = f;
@@ -1152,6 +1149,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
     if (options.cube_labels) {
       // The whole field turns into the labels' frame (angles do not change): the source is then
       // the start of the deformation, already in the polycube's frame.
+      require_sphere_topology(source_topology.report);
       Positions sphere;
       const Eigen::Matrix3d R = cube_labels(s, geometry, options, lab, sphere, report);
       field.positions = Positions(*field.positions * R);
@@ -1167,12 +1165,9 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   // Combinatorial corrections: split until no tet, face or edge is forced to degenerate.
   Splitter sp(*field.positions, geometry, field.tets);
   for (int f = 0; f < nf; ++f) sp.labels[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = lab[f];
-  {
-    const auto topo0 = angles::build_topology(field.tets, n_vertices);
-    for (const auto& e : field.edge_sums) {
-      const int id = topo0.find_edge(e.a, e.b);
-      if (id >= 0 && !topo0.edge_on_boundary[id]) sp.interior_sums[key2(e.a, e.b)] = e.value;
-    }
+  for (const auto& e : field.edge_sums) {
+    const int id = source_topology.find_edge(e.a, e.b);
+    if (id >= 0 && !source_topology.edge_on_boundary[id]) sp.interior_sums[key2(e.a, e.b)] = e.value;
   }
   const double tb = options.theta_bound;
   const int n_source_tets = static_cast<int>(field.tets.rows());

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "polycube_sphere.hpp"
 
-
 #include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -56,12 +55,14 @@ void normalize(Eigen::MatrixXd& X, const Eigen::VectorXd& m) {
 // Triangles that the central projection onto the sphere turns over (or flattens): those that do
 // not see the centre on their inner side. A linear map of positive determinant (the whitening)
 // keeps the count.
+bool turned_over(const Eigen::MatrixXd& X, const Eigen::MatrixXi& F, Eigen::Index f) {
+  const Eigen::Vector3d a = X.row(F(f, 0)), b = X.row(F(f, 1)), c = X.row(F(f, 2));
+  return !(a.dot(b.cross(c)) > 0);
+}
+
 int folded(const Eigen::MatrixXd& X, const Eigen::MatrixXi& F) {
   int n = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::Vector3d a = X.row(F(f, 0)), b = X.row(F(f, 1)), c = X.row(F(f, 2));
-    if (!(a.dot(b.cross(c)) > 0)) ++n;
-  }
+  for (Eigen::Index f = 0; f < F.rows(); ++f) n += turned_over(X, F, f);
   return n;
 }
 
@@ -78,11 +79,9 @@ int unfold(Eigen::MatrixXd& X, const Eigen::MatrixXi& F) {
   int n = folded(X, F);
   for (int widen = 0; widen < 20 && n > 0; ++widen) {
     std::vector<char> moving(ring.size(), 0);
-    for (Eigen::Index f = 0; f < F.rows(); ++f) {
-      const Eigen::Vector3d a = X.row(F(f, 0)), b = X.row(F(f, 1)), c = X.row(F(f, 2));
-      if (!(a.dot(b.cross(c)) > 0))
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      if (turned_over(X, F, f))
         for (int k = 0; k < 3; ++k) moving[F(f, k)] = 1;
-    }
     for (int w = 0; w < widen; ++w) {  // grow the region by one ring per widening
       std::vector<char> grown = moving;
       for (std::size_t v = 0; v < ring.size(); ++v)
