@@ -18,6 +18,7 @@
 #include <dihedra/reconstruct/reconstruct.hpp>
 #include "polycube_checks.hpp"  // modules/apps/src
 #include "polycube_deformation.hpp"
+#include "polycube_snap.hpp"
 #include "polycube_sphere.hpp"
 #ifdef DIHEDRA_WITH_TETGEN
 #include <dihedra/angles/tetrahedralize.hpp>
@@ -767,6 +768,8 @@ TEST_CASE("polycube cube labels: hand_cgal of ../shared/data (TetGen), whose nea
   CHECK(o.prep.n_patches == 6);
   CHECK(o.prep.n_turn_conflicts == 0);
   CHECK(o.prep.deformation_gap < 1e-3);  // the labelled deformation's last rounds (w up to 1e5)
+  CHECK(o.prep.start_snapped);  // and then exactly on the planes: flattening starts feasible
+  CHECK(o.prep.snap_violation_after < 1e-8);
   check_cube(o, "hand_cgal");
 }
 #endif
@@ -1124,3 +1127,92 @@ TEST_CASE("polycube set-up: no interior edge is left with both ends on one patch
   CHECK(patch_chords(field) == 0);
 }
 #endif
+
+namespace {
+// The boundary of a labelled field as snap_to_patch_planes takes it: one patch per label.
+struct LabelledBoundary {
+  TriIndices F;
+  std::vector<int> patch_of_face, patch_label{0, 1, 2, 3, 4, 5};
+};
+LabelledBoundary labelled_boundary(const format::AngleField& field) {
+  LabelledBoundary b;
+  b.F.resize(static_cast<Eigen::Index>(field.face_labels.size()), 3);
+  for (std::size_t f = 0; f < field.face_labels.size(); ++f) {
+    const auto& l = field.face_labels[f];
+    b.F.row(static_cast<Eigen::Index>(f)) << l.a, l.b, l.c;
+    b.patch_of_face.push_back(l.label);
+  }
+  return b;
+}
+
+// Largest |edge sum - prescribed| of V's angles over the field's prescriptions.
+double largest_sum_violation(const format::AngleField& field, const Positions& V) {
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  const DihedralAngles A = angles::dihedral_angles(V, field.tets);
+  double worst = 0;
+  for (const auto& e : field.edge_sums)
+    worst = std::max(worst, std::abs(angles::wheel_angle_sum(A, topo, topo.find_edge(e.a, e.b)) - e.value));
+  return worst;
+}
+} // namespace
+
+TEST_CASE("polycube snap: a deformed ball's patches go onto their planes, every prescription met, no tet inverted") {
+  const format::AngleField field = labelled_ball(6);
+  const auto d = apps::detail::polycube_deformation(*field.positions, *field.positions, field.tets, field.face_labels,
+                                                    field.edge_sums, 100);
+  REQUIRE(d.n_inverted == 0);
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  const auto b = labelled_boundary(field);
+  Positions V = d.V;
+  const double before = largest_sum_violation(field, V);
+  const auto snap = apps::detail::snap_to_patch_planes(field.tets, topo, b.F, b.patch_of_face, b.patch_label, field.edge_sums, V);
+  INFO("boundary moved " << snap.move << " of the diagonal, " << snap.n_inverted << " inverted by the snap, edge sums off by "
+                         << before << " -> " << snap.violation_after);
+  CHECK(before > 1e-5);  // the deformation alone leaves the patches off their planes (1.2e-4 rad)
+  CHECK(snap.kept);
+  CHECK(snap.move > 0);
+  CHECK(snap.violation_before == doctest::Approx(before));
+  CHECK(snap.violation_after < 1e-9);
+  CHECK(largest_sum_violation(field, V) < 1e-9);
+  CHECK(angles::tet_quality(V, field.tets).n_inverted == 0);
+  CHECK(apps::normal_deviation(V, field.tets, field.face_labels).max_deg < 1e-6);
+  // The interior moved with the boundary (harmonic extension), not only the boundary vertices.
+  int interior_moved = 0;
+  for (int v = 0; v < V.rows(); ++v)
+    if (!topo.vertex_on_boundary[v] && (V.row(v) - d.V.row(v)).norm() > 1e-12) ++interior_moved;
+  CHECK(interior_moved > 0);
+}
+
+TEST_CASE("polycube snap: planes that would flatten the mesh are not kept, and V is left as it was") {
+  const format::AngleField field = labelled_ball(4);
+  const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  auto b = labelled_boundary(field);
+  std::fill(b.patch_of_face.begin(), b.patch_of_face.end(), 4);  // the whole boundary one +Z patch: one plane
+  Positions V = *field.positions;
+  const auto snap = apps::detail::snap_to_patch_planes(field.tets, topo, b.F, b.patch_of_face, b.patch_label, field.edge_sums, V);
+  CHECK_FALSE(snap.kept);
+  CHECK(snap.n_inverted > 0);
+  CHECK(V == *field.positions);
+}
+
+TEST_CASE("polycube: prepare_polycube snaps the deformed start, so flattening starts feasible (and --no-snap-start does not)") {
+  for (const bool snap : {true, false}) {
+    format::AngleField field = angles::angle_field_of(apps::ball_mesh(6));
+    apps::PolycubeOptions o;
+    o.deformation_iterations = 100;
+    o.snap_start = snap;
+    const apps::PolycubeReport r = apps::prepare_polycube(field, {}, o);
+    INFO("snap_start " << snap << ": kept " << r.start_snapped << ", edge sums off by " << r.snap_violation_before << " -> "
+                       << r.snap_violation_after);
+    CHECK(r.start_snapped == snap);
+    CHECK(r.deformation_gap > 0);  // the deformation's own gap, before the snap
+    const double violation = largest_sum_violation(field, *field.positions);
+    if (snap) {
+      CHECK(violation < 1e-9);
+      CHECK(r.snap_violation_after == doctest::Approx(violation).epsilon(1e-3).scale(1e-9));
+      CHECK(angles::tet_quality(*field.positions, field.tets).n_inverted == 0);
+    } else {
+      CHECK(violation > 1e-5);
+    }
+  }
+}

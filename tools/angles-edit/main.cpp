@@ -90,6 +90,11 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
         ? fmt::format("a locally injective deformation towards the polycube ({} + {} Newton steps, patches within {:.2g} of the "
                       "diagonal from a plane)", r.free_deformation_iterations, r.deformation_iterations, r.deformation_gap)
         : std::string("the source (the deformation made no step)"));
+  if (opt.snap_start && r.deformation_iterations > 0 && r.deformation_inverted == 0)
+    cli::note("polycube: VPOS {} its patch planes (boundary moved by {:.2g} of the diagonal, {} tets inverted by the snap, "
+              "{} vertices moved to mend them; largest edge-sum violation {:.2g} -> {:.2g} rad)",
+              r.start_snapped ? "snapped onto" : "not snapped onto (it would invert tets or miss the prescriptions)", r.snap_move,
+              r.snap_inverted, r.snap_repair_moved, r.snap_violation_before, r.start_snapped ? r.snap_violation_after : r.snap_violation_before);
   if (opt.deformed_angles)
     cli::note("polycube: target angles (DIHA): {}", r.deformed_angles ? "those of the deformed start (VPOS)"
                                                                       : "the source's (no deformation made VPOS)");
@@ -145,6 +150,12 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("deformation.steps", r.deformation_iterations);
   st.set("deformation.plane_gap", V{r.deformation_gap});
   st.set("deformation.target_angles", r.deformed_angles ? "deformed" : "source");
+  st.set("deformation.snapped", V{r.start_snapped});
+  st.set("deformation.snap_move", V{r.snap_move});
+  st.set("deformation.snap_inverted", r.snap_inverted);
+  st.set("deformation.snap_repair_moved", r.snap_repair_moved);
+  st.set("deformation.violation_before_snap", V{r.snap_violation_before});
+  st.set("deformation.violation_after_snap", V{r.snap_violation_after});
   st.set("genus", r.genus);
   st.set("local_injectivity", injectivity);
   st.set("seconds", V{clock.seconds()});
@@ -233,6 +244,10 @@ int main(int argc, char** argv) {
                      "automatic labels: a cube's six patches instead of the nearest axes (the surface mapped conformally onto "
                      "the sphere, each triangle labelled by the cube face in whose cone it lies there): the coarsest polycube, "
                      "valid for any genus-0 surface, where the nearest-axis labels have turn conflicts");
+  polycube->add_flag("--no-snap-start", [&](std::int64_t) { pc.snap_start = false; },
+                     "with a deformation: keep VPOS as the deformation left it instead of putting its patches on their "
+                     "planes (the interior moved along, inverted tets mended; kept only when nothing inverts and the "
+                     "prescriptions come closer)");
   polycube->add_flag("--cleanup", pc.cleanup_given_labels, "clean up given labels too (automatic labels always are)");
   polycube->add_option("--stats", stats_path, "write a JSON summary (labels, splits, genus, seconds)");
   auto* info = app.add_subcommand("info", "print the sections, counts, topology and constraint residuals of a field");

@@ -6,6 +6,7 @@
 #include "polycube_checks.hpp"
 #include "polycube_deformation.hpp"
 #include "polycube_sphere.hpp"
+#include "polycube_snap.hpp"
 
 #include <dihedra/angles/dihedral.hpp>
 #include <dihedra/angles/topology.hpp>
@@ -1094,7 +1095,16 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
     report.deformation_inverted = d.n_inverted;
     if (d.iterations > 0 && d.n_inverted == 0) {
       start = std::move(d.V);
-      report.deformation_gap = patch_plane_gap(s, P, start);
+      report.deformation_gap = patch_plane_gap(s, P, start);  // the deformation's own (0 after a snap)
+      if (options.snap_start) {
+        const auto snap = detail::snap_to_patch_planes(field.tets, topo, s.F, P.of_face, P.label, field.edge_sums, start);
+        report.start_snapped = snap.kept;
+        report.snap_move = snap.move;
+        report.snap_inverted = snap.n_inverted;
+        report.snap_repair_moved = snap.n_repair_moved;
+        report.snap_violation_before = snap.violation_before;
+        report.snap_violation_after = snap.violation_after;
+      }
     }
   }
   const bool deformed = report.free_deformation_iterations > 0 || (report.deformation_iterations > 0 && report.deformation_inverted == 0);

@@ -72,6 +72,13 @@ struct PolycubeOptions {
   /// frames whose patch boundaries cross the least concave turning of the source; the field is
   /// turned into it. Throws InvalidInput when the boundary is not one genus-0 surface.
   bool cube_labels = false;
+  /// After the labelled deformation: put every patch of VPOS on its plane (its mean height), the
+  /// interior moved with it (harmonic extension), the tets that inverts mended with the boundary
+  /// held; kept when nothing is inverted and the edge sums come closer (polycube_snap.hpp).
+  /// VPOS then meets every prescription, so flattening starts feasible. On cheburashka_libigl,
+  /// maxplanck_libigl and triceratops_cgal (cube labels) flattening from the unsnapped start did
+  /// not converge in 300 s (VPOS off by 0.74 rad at a corner the deformation did not form).
+  bool snap_start = true;
 };
 
 struct PolycubeReport {
@@ -111,11 +118,19 @@ struct PolycubeReport {
   bool injectivity_guaranteed = true;  ///< false for genus > 0 (Sec. 6: reconstruction absorbs errors)
   double theta_bound = 0;
   /// The deformation: Newton steps taken (0: VPOS stays the source), its inverted tets (0 by
-  /// construction), and the largest extent of a patch along its axis over the bbox diagonal.
+  /// construction), and the largest extent of a patch along its axis over the bbox diagonal
+  /// (the deformation's, before the snap of PolycubeOptions::snap_start).
   int deformation_iterations = 0, deformation_inverted = 0;
   int free_deformation_iterations = 0;  ///< steps of the free-axis deformation (0: labels from the source)
   bool deformed_angles = false;  ///< DIHA are the angles of the deformed VPOS (PolycubeOptions::deformed_angles)
   double deformation_gap = 0;
+  /// PolycubeOptions::snap_start: whether the snapped VPOS was kept, the largest boundary move
+  /// over the diagonal, tets the snap inverted before the repair, vertices the repair moved, and
+  /// the largest edge-sum violation of VPOS before and after (0 when not tried).
+  bool start_snapped = false;
+  double snap_move = 0;
+  int snap_inverted = 0, snap_repair_moved = 0;
+  double snap_violation_before = 0, snap_violation_after = 0;
 };
 
 /// Prepare `field` (which must carry source positions, VPOS) for a polycube map:
@@ -136,7 +151,8 @@ struct PolycubeReport {
 /// - with options.deformation_iterations > 0, VPOS: a locally injective deformation of the split
 ///   mesh towards the polycube (its labelled boundary normals turned to their axes, its patch
 ///   boundaries convex or concave as prescribed), the start of flattening in positions space;
-///   the angles stay the source's.
+///   the angles stay the source's unless options.deformed_angles. With options.snap_start its
+///   patches are then put on their planes when that inverts nothing: VPOS meets the prescriptions.
 /// @throw dihedra::InvalidInput without VPOS, with a boundary that is not a closed manifold
 ///        surface, or with given labels that put opposite axes side by side.
 PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& labels = {},
