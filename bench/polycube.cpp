@@ -16,6 +16,7 @@
 // --cube-labels labels a cube's six patches on a conformal sphere (PolycubeOptions::cube_labels).
 // --absorb-turn-conflicts relabels where a patch boundary turns against its pair (PolycubeOptions::absorb_turn_conflicts).
 // --snap-patches holds every patch on its plane after reconstruction (reconstruct::Options::snap_patches).
+// --no-cube-fallback keeps the nearest-axis labels where they have defects (PolycubeOptions::cube_fallback off).
 // --no-snap-start keeps VPOS as the deformation left it (PolycubeOptions::snap_start off).
 // --untangle mends the tets a field that did not flatten leaves inverted (reconstruct::Options::untangle;
 // with --snap-patches the snapped result is untangled with its boundary held); the row's note says
@@ -23,7 +24,7 @@
 // Flattening stops when TetGen, the set-up and flattening have taken the budget (--timeout less
 // 15 s); the iterate reached is reconstructed, as `angles-flatten --time-limit --best-effort` does.
 // Usage: polycube [--timeout S] [--no-relax] [--verbose] [--smoothing W] [--deformation-steps N] [--free-deformation-steps N]
-//                 [--deformed-angles] [--absorb-turn-conflicts] [--cube-labels] [--no-snap-start] [--snap-patches] [--untangle]
+//                 [--deformed-angles] [--absorb-turn-conflicts] [--cube-labels] [--no-cube-fallback] [--no-snap-start] [--snap-patches] [--untangle]
 //                 [--no-dataset] [--no-spheres]
 //                 [--match S ...] [--edit-only] [--sphere TETS ...]
 #include "child_process.hpp"
@@ -80,6 +81,7 @@ bool g_cube = false;  ///< --cube-labels: PolycubeOptions::cube_labels
 bool g_snap = false;  ///< --snap-patches: reconstruct::Options::snap_patches
 bool g_untangle = false;  ///< --untangle: reconstruct::Options::untangle
 bool g_snap_start = true;  ///< --no-snap-start: PolycubeOptions::snap_start off
+bool g_cube_fallback = true;  ///< --no-cube-fallback: PolycubeOptions::cube_fallback off
 int g_free_steps = -1;         ///< --free-deformation-steps N: the label-free deformation's steps (0: labels from the source)
 
 /// target_tets > 0: a sphere of about that many tets; else the surface at `path`. Flattening
@@ -108,6 +110,7 @@ Row run(const std::string& path, long target_tets, double budget) {
   po.absorb_turn_conflicts = g_absorb;
   po.cube_labels = g_cube;
   po.snap_start = g_snap_start;
+  po.cube_fallback = g_cube_fallback;
   const auto prep = dihedra::apps::prepare_polycube(field, {}, po);
   r.t_edit = since(t);
   r.genus = prep.genus;
@@ -117,6 +120,7 @@ Row run(const std::string& path, long target_tets, double budget) {
   if (g_verbose)
     fmt::print(stderr, "  labels: {} tries, {} relabelled, {} edges turning against their convexity; deformation: {} free-axis and {} labelled Newton steps, {} inverted, plane gap {:.2e} of the diagonal\n",
                prep.n_label_tries, prep.n_relabelled, prep.n_turn_conflicts, prep.free_deformation_iterations, prep.deformation_iterations, prep.deformation_inverted, prep.deformation_gap);
+  if (g_verbose && !prep.cube_fallback_reason.empty()) fmt::print(stderr, "  cube fallback: {}\n", prep.cube_fallback_reason);
   if (g_verbose && prep.deformation_iterations > 0)
     fmt::print(stderr, "  snap of VPOS onto the patch planes: {}, boundary moved {:.2e} of the diagonal, {} inverted by it, {} vertices mended, edge sums off by {:.2e} -> {:.2e} rad\n",
                prep.start_snapped ? "kept" : "not kept", prep.snap_move, prep.snap_inverted, prep.snap_repair_moved, prep.snap_violation_before, prep.snap_violation_after);
@@ -238,6 +242,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--snap-patches")) g_snap = true;
     else if (!std::strcmp(argv[i], "--untangle")) g_untangle = true;
     else if (!std::strcmp(argv[i], "--no-snap-start")) g_snap_start = false;
+    else if (!std::strcmp(argv[i], "--no-cube-fallback")) g_cube_fallback = false;
     else if (!std::strcmp(argv[i], "--absorb-turn-conflicts")) g_absorb = true;
     else if (!std::strcmp(argv[i], "--cube-labels")) g_cube = true;
     else if (!std::strcmp(argv[i], "--no-dataset")) dataset = false;

@@ -108,6 +108,7 @@ TEST_CASE("polycube: a generated ball becomes a cube (automatic labels)") {
   format::AngleField field = angles::angle_field_of(ball);
   const Outcome o = polycube(field);
   CHECK(o.prep.label_source == "automatic");
+  CHECK(o.prep.cube_fallback_reason.empty());  // the nearest axes are clean: no fallback
   CHECK(o.prep.n_patches == 6);
   CHECK(o.prep.n_convex_edges > 0);
   CHECK(o.prep.n_concave_edges == 0);
@@ -744,6 +745,7 @@ TEST_CASE("polycube: the torus of ../shared/data (genus 1) is marked, reconstruc
   INFO("torus: tets " << o.n_tets << ", patches " << o.prep.n_patches << ", inverted " << o.inverted << ", normal deviation max "
                       << o.deviation.max_deg << " deg, flat vs reconstructed " << o.max_angle_diff_deg << " deg");
   CHECK(o.prep.genus == 1);
+  CHECK(o.prep.cube_fallback_reason.empty());  // no cube labels for a torus
   CHECK_FALSE(o.prep.injectivity_guaranteed);
   CHECK(o.converged);
   CHECK(o.inverted == 0);
@@ -1121,7 +1123,9 @@ TEST_CASE("polycube set-up: no interior edge is left with both ends on one patch
   const auto path = shared_file("surface/knight_libigl.off");
   if (!path) return;
   format::AngleField field = angles::angle_field_of(angles::tetrahedralize(format::read_surface(*path)));
-  const apps::PolycubeReport r = apps::prepare_polycube(field);
+  apps::PolycubeOptions options;
+  options.cube_fallback = false;  // the nearest axes' set-up (the fallback's is the next test's)
+  const apps::PolycubeReport r = apps::prepare_polycube(field, {}, options);
   INFO("patch chords split: " << r.n_split_patch_chord << ", flat tets split: " << r.n_split_flat_tet);
   CHECK(r.n_split_patch_chord > 0);  // TetGen leaves such edges on this organic surface
   CHECK(patch_chords(field) == 0);
@@ -1216,3 +1220,28 @@ TEST_CASE("polycube: prepare_polycube snaps the deformed start, so flattening st
     }
   }
 }
+
+#ifdef DIHEDRA_WITH_TETGEN
+TEST_CASE("polycube defaults on an organic surface: knight_libigl's nearest axes have turn conflicts, so the cube fallback makes it a cube") {
+  const auto path = shared_file("surface/knight_libigl.off");
+  if (!path) return;
+  const format::AngleField source = angles::angle_field_of(angles::tetrahedralize(format::read_surface(*path)));
+  {
+    format::AngleField field = source;
+    apps::PolycubeOptions options;
+    options.cube_fallback = false;
+    const apps::PolycubeReport axes = apps::prepare_polycube(field, {}, options);
+    CHECK(axes.label_source == "automatic");
+    CHECK(axes.n_turn_conflicts > 0);  // what the fallback reacts to (measured: 2)
+  }
+  const Outcome o = polycube(source);  // default options, as `angles-edit polycube` runs
+  INFO("fallback: " << o.prep.cube_fallback_reason);
+  CHECK(o.prep.label_source == "cube");
+  CHECK(o.prep.cube_fallback_reason.find("turn conflicts") != std::string::npos);
+  CHECK(o.prep.deformation_iterations > 0);
+  CHECK(o.prep.deformed_angles);
+  CHECK(o.prep.start_snapped);
+  CHECK(o.prep.n_turn_conflicts == 0);
+  check_cube(o, "knight_libigl");
+}
+#endif

@@ -75,7 +75,11 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
             r.n_vertices_added, r.n_tets_added);
   cli::note("polycube: boundary edges {} flat (pi), {} convex (pi/2), {} concave (3pi/2); theta_b {:.4f} rad", r.n_flat_edges,
             r.n_convex_edges, r.n_concave_edges, r.theta_bound);
-  if (opt.cube_labels)
+  if (!r.cube_fallback_reason.empty())
+    cli::note("polycube: {}: cube labels instead, with a {}-step labelled deformation, its angles as targets and turn "
+              "conflicts absorbed (--no-cube-fallback keeps them)", r.cube_fallback_reason, apps::kFallbackDeformationSteps);
+  const bool cube = r.label_source == "cube";
+  if (cube)
     cli::note("polycube: cube labels on a conformal sphere ({} flow steps, radius spread {:.3g}, {} triangles folded); "
               "the field turned into the labels' frame", r.sphere_iterations, r.sphere_radius_spread, r.sphere_folded);
   if (r.sphere_folded)
@@ -85,7 +89,7 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
     cli::note("polycube: labels and convexity {}", r.free_deformation_iterations > 0
         ? fmt::format("from a locally injective deformation towards some polycube ({} Newton steps, no labels)", r.free_deformation_iterations)
         : std::string("from the source (the free-axis deformation made no step)"));
-  if (opt.deformation_iterations > 0 || r.free_deformation_iterations > 0)
+  if (opt.deformation_iterations > 0 || cube || r.free_deformation_iterations > 0)
     cli::note("polycube: start of flattening (VPOS): {}", (r.deformation_iterations > 0 && r.deformation_inverted == 0) || r.free_deformation_iterations > 0
         ? fmt::format("a locally injective deformation towards the polycube ({} + {} Newton steps, patches within {:.2g} of the "
                       "diagonal from a plane)", r.free_deformation_iterations, r.deformation_iterations, r.deformation_gap)
@@ -95,10 +99,10 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
               "{} vertices moved to mend them; largest edge-sum violation {:.2g} -> {:.2g} rad)",
               r.start_snapped ? "snapped onto" : "not snapped onto (it would invert tets or miss the prescriptions)", r.snap_move,
               r.snap_inverted, r.snap_repair_moved, r.snap_violation_before, r.start_snapped ? r.snap_violation_after : r.snap_violation_before);
-  if (opt.deformed_angles)
+  if (opt.deformed_angles || cube)
     cli::note("polycube: target angles (DIHA): {}", r.deformed_angles ? "those of the deformed start (VPOS)"
                                                                       : "the source's (no deformation made VPOS)");
-  if (opt.absorb_turn_conflicts && r.n_absorb_passes)
+  if (r.n_absorb_passes)
     cli::note("polycube: {} more set-up pass{} after absorbing the turn conflicts of VPOS", r.n_absorb_passes,
               r.n_absorb_passes > 1 ? "es" : "");
   if (r.n_invalid_patches) cli::warn("polycube: {} patches cannot be axis-aligned polygons (turning number): flattening will not meet every constraint", r.n_invalid_patches);
@@ -123,7 +127,8 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
   st.set("labels.boundary_faces", r.n_boundary_faces);
   st.set("labels.relabelled", r.n_relabelled);
   st.set("labels.tries", r.n_label_tries);
-  if (opt.cube_labels) {
+  if (!r.cube_fallback_reason.empty()) st.set("labels.cube_fallback", r.cube_fallback_reason);
+  if (cube) {
     st.set("labels.sphere.steps", r.sphere_iterations);
     st.set("labels.sphere.radius_spread", V{r.sphere_radius_spread});
     st.set("labels.sphere.folded", r.sphere_folded);
@@ -244,6 +249,10 @@ int main(int argc, char** argv) {
                      "automatic labels: a cube's six patches instead of the nearest axes (the surface mapped conformally onto "
                      "the sphere, each triangle labelled by the cube face in whose cone it lies there): the coarsest polycube, "
                      "valid for any genus-0 surface, where the nearest-axis labels have turn conflicts");
+  polycube->add_flag("--no-cube-fallback", [&](std::int64_t) { pc.cube_fallback = false; },
+                     "automatic labels on a genus-0 boundary: keep the nearest axes even when they leave invalid patches, "
+                     "height conflicts or turn conflicts (by default the set-up is then made again with --cube-labels "
+                     "--deformation-steps 300 --deformed-angles --absorb-turn-conflicts)");
   polycube->add_flag("--no-snap-start", [&](std::int64_t) { pc.snap_start = false; },
                      "with a deformation: keep VPOS as the deformation left it instead of putting its patches on their "
                      "planes (the interior moved along, inverted tets mended; kept only when nothing inverts and the "

@@ -1118,11 +1118,10 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
   }
 }
 
-} // namespace
 
-PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& given,
-                                const PolycubeOptions& options) {
-  if (!field.positions) throw InvalidInput("polycube: the field has no source positions (run mesh2angles on the surface or mesh)");
+// One set-up with these options (prepare_polycube without the cube fallback).
+PolycubeReport prepare_once(format::AngleField& field, const std::vector<format::FaceLabel>& given,
+                            const PolycubeOptions& options) {
   PolycubeReport report;
   const int n_vertices = static_cast<int>(field.n_vertices);
   Surface s = build_surface(field.tets, n_vertices);
@@ -1198,6 +1197,47 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   }
   report.n_vertices_added = static_cast<int>(sp.V.size()) - n_vertices;
   report.n_tets_added = static_cast<int>(sp.T.size()) - n_source_tets;
+  return report;
+}
+
+// What in a set-up's report flattening cannot meet, or (turn conflicts) did not on the organic
+// surfaces of ../shared/data; empty when nothing.
+std::string polycube_defects(const PolycubeReport& r) {
+  std::vector<std::string> parts;
+  if (r.n_invalid_patches) parts.push_back(fmt::format("{} invalid patches", r.n_invalid_patches));
+  if (r.n_height_conflicts) parts.push_back(fmt::format("{} height conflicts", r.n_height_conflicts));
+  if (r.n_turn_conflicts) parts.push_back(fmt::format("{} turn conflicts", r.n_turn_conflicts));
+  if (r.n_unresolved) parts.push_back(fmt::format("{} unresolved faces", r.n_unresolved));
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
+  return out;
+}
+
+} // namespace
+
+PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<format::FaceLabel>& given,
+                                const PolycubeOptions& options) {
+  if (!field.positions) throw InvalidInput("polycube: the field has no source positions (run mesh2angles on the surface or mesh)");
+  const bool automatic = given.empty() && field.face_labels.empty() && !options.cube_labels &&
+                         options.free_deformation_iterations == 0;
+  if (!options.cube_fallback || !automatic) return prepare_once(field, given, options);
+  const angles::TopologyReport topology = angles::build_topology(field.tets, static_cast<int>(field.n_vertices)).report;
+  const bool sphere = topology.n_boundary_components == 1 && topology.boundary_euler == 2;
+  const format::AngleField source = sphere ? field : format::AngleField{};
+  PolycubeReport first = prepare_once(field, given, options);
+  const std::string defects = polycube_defects(first);
+  if (!sphere || defects.empty()) return first;
+  // The nearest axes of an organic surface rarely make a polycube (turn conflicts on all 12
+  // genus-0 surfaces of ../shared/data); a cube's labels with the deformation, its angles and
+  // its snap converge all 12 (docs/tools/angles-edit.md, polycube steps 9-11).
+  field = source;
+  PolycubeOptions cube = options;
+  cube.cube_labels = true;
+  cube.deformation_iterations = std::max(options.deformation_iterations, kFallbackDeformationSteps);
+  cube.deformed_angles = true;
+  cube.absorb_turn_conflicts = true;
+  PolycubeReport report = prepare_once(field, given, cube);
+  report.cube_fallback_reason = "the nearest-axis labels had " + defects;
   return report;
 }
 

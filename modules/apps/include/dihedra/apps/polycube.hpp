@@ -79,7 +79,19 @@ struct PolycubeOptions {
   /// maxplanck_libigl and triceratops_cgal (cube labels) flattening from the unsnapped start did
   /// not converge in 300 s (VPOS off by 0.74 rad at a corner the deformation did not form).
   bool snap_start = true;
+  /// Automatic labels (none given, no cube labels, no free-axis deformation) on a boundary that
+  /// is one genus-0 surface: when the nearest-axis set-up leaves what flattening cannot meet
+  /// (invalid patches, height conflicts, unresolved faces) or turn conflicts in VPOS (on all 12
+  /// genus-0 surfaces of ../shared/data, none of which converged so), prepare again with cube
+  /// labels, at least kFallbackDeformationSteps of labelled deformation, its angles as targets
+  /// and turn conflicts absorbed, with which all 12 converge (PolycubeReport::cube_fallback_reason).
+  /// The nearest axes stay where they are clean (the bundled sphere, CAD blocks).
+  bool cube_fallback = true;
 };
+
+/// The labelled deformation's steps when PolycubeOptions::cube_fallback applies (they settle
+/// after 74-300 on the surfaces of ../shared/data).
+inline constexpr int kFallbackDeformationSteps = 300;
 
 struct PolycubeReport {
   std::string label_source;  ///< "field" (PLAB), "file", "automatic" or "cube"
@@ -127,6 +139,9 @@ struct PolycubeReport {
   /// PolycubeOptions::snap_start: whether the snapped VPOS was kept, the largest boundary move
   /// over the diagonal, tets the snap inverted before the repair, vertices the repair moved, and
   /// the largest edge-sum violation of VPOS before and after (0 when not tried).
+  /// PolycubeOptions::cube_fallback: why the nearest-axis labels were given up for a cube's
+  /// (empty when they were kept, or the fallback did not apply).
+  std::string cube_fallback_reason;
   bool start_snapped = false;
   double snap_move = 0;
   int snap_inverted = 0, snap_repair_moved = 0;
