@@ -1096,7 +1096,13 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
     if (d.iterations > 0 && d.n_inverted == 0) {
       start = std::move(d.V);
       report.deformation_gap = patch_plane_gap(s, P, start);  // the deformation's own (0 after a snap)
-      if (options.snap_start) {
+      // A turn conflict would stay one on the planes (its faces folded onto each other), and the
+      // repair cannot mend that with the boundary held: no snap then (absorb_turn_conflicts
+      // goes on from the unsnapped start).
+      report.start_snapped = false;
+      report.snap_move = report.snap_violation_before = report.snap_violation_after = 0;
+      report.snap_inverted = report.snap_repair_moved = 0;
+      if (options.snap_start && detail::turn_conflicts(angles::dihedral_angles(start, field.tets), topo, field.edge_sums) == 0) {
         const auto snap = detail::snap_to_patch_planes(field.tets, topo, s.F, P.of_face, P.label, field.edge_sums, start);
         report.start_snapped = snap.kept;
         report.snap_move = snap.move;

@@ -75,6 +75,7 @@ struct PolycubeOptions {
   /// After the labelled deformation: put every patch of VPOS on its plane (its mean height), the
   /// interior moved with it (harmonic extension), the tets that inverts mended with the boundary
   /// held; kept when nothing is inverted and the edge sums come closer (polycube_snap.hpp).
+  /// Not tried while the deformed start has turn conflicts (PolycubeReport::n_turn_conflicts).
   /// VPOS then meets every prescription, so flattening starts feasible. On cheburashka_libigl,
   /// maxplanck_libigl and triceratops_cgal (cube labels) flattening from the unsnapped start did
   /// not converge in 300 s (VPOS off by 0.74 rad at a corner the deformation did not form).
