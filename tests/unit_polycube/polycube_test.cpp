@@ -1245,3 +1245,37 @@ TEST_CASE("polycube defaults on an organic surface: knight_libigl's nearest axes
   check_cube(o, "knight_libigl");
 }
 #endif
+
+TEST_CASE("polycube pipeline with no option on an organic surface (knight_libigl of ../shared/data): the cube fallback, "
+          "and --no-cube-fallback") {
+  if (!std::filesystem::exists(test::tool("angles-edit")) || !std::filesystem::exists(test::tool("mesh2angles"))) {
+    MESSAGE("skipped: the tools are not built");
+    return;
+  }
+  const auto surface = shared_file("surface/knight_libigl.off");
+  if (!surface) return;
+  const std::string dir = test::temp_dir() + "/fallback";
+  std::filesystem::create_directories(dir);
+  std::string log;
+  REQUIRE(test::run_command(test::tool("mesh2angles") + " -q " + *surface + " -o " + dir + "/knight.daf", &log) == 0);
+  const std::string cmd = test::tool("angles-edit") + " polycube " + dir + "/knight.daf --stats " + dir + "/edit.json | " +
+                          test::tool("angles-flatten") + " -q | " + test::tool("angles2mesh") + " -q -o " + dir + "/cube.mesh";
+  const int rc = test::run_command("bash -o pipefail -c '" + cmd + "'", &log);
+  INFO(log);
+  REQUIRE(rc == 0);
+  CHECK(log.find("turn conflicts: cube labels instead") != std::string::npos);
+  CHECK(log.find("VPOS snapped onto its patch planes") != std::string::npos);
+  const std::string edit = test::slurp(dir + "/edit.json");
+  CHECK(edit.find("\"source\": \"cube\"") != std::string::npos);
+  CHECK(edit.find("\"cube_fallback\": \"the nearest-axis labels had ") != std::string::npos);
+  CHECK(edit.find("\"snapped\": true") != std::string::npos);
+  const TetMesh cube = format::read_tet_mesh(dir + "/cube.mesh");
+  CHECK(angles::tet_quality(cube.V, cube.T).n_inverted == 0);
+  // Without the fallback the nearest axes stay, with the warning about their turn conflicts.
+  REQUIRE(test::run_command(test::tool("angles-edit") + " polycube " + dir + "/knight.daf --no-cube-fallback --stats " + dir +
+                                "/axes.json -o " + dir + "/axes.daf", &log) == 0);
+  const std::string axes = test::slurp(dir + "/axes.json");
+  CHECK(axes.find("\"source\": \"automatic\"") != std::string::npos);
+  CHECK(axes.find("cube_fallback") == std::string::npos);
+  CHECK(log.find("turn against their prescribed convexity") != std::string::npos);
+}

@@ -94,11 +94,13 @@ int polycube(const Io& io, const std::string& labels_path, const std::string& wr
         ? fmt::format("a locally injective deformation towards the polycube ({} + {} Newton steps, patches within {:.2g} of the "
                       "diagonal from a plane)", r.free_deformation_iterations, r.deformation_iterations, r.deformation_gap)
         : std::string("the source (the deformation made no step)"));
-  if (opt.snap_start && r.deformation_iterations > 0 && r.deformation_inverted == 0)
-    cli::note("polycube: VPOS {} its patch planes (boundary moved by {:.2g} of the diagonal, {} tets inverted by the snap, "
-              "{} vertices moved to mend them; largest edge-sum violation {:.2g} -> {:.2g} rad)",
-              r.start_snapped ? "snapped onto" : "not snapped onto (it would invert tets or miss the prescriptions)", r.snap_move,
-              r.snap_inverted, r.snap_repair_moved, r.snap_violation_before, r.start_snapped ? r.snap_violation_after : r.snap_violation_before);
+  if (r.start_snapped)
+    cli::note("polycube: VPOS snapped onto its patch planes (boundary moved by {:.2g} of the diagonal, {} tets inverted by the "
+              "snap, {} vertices moved to mend them; largest edge-sum violation {:.2g} -> {:.2g} rad)", r.snap_move,
+              r.snap_inverted, r.snap_repair_moved, r.snap_violation_before, r.snap_violation_after);
+  else if (opt.snap_start && r.deformation_iterations > 0 && r.deformation_inverted == 0)
+    cli::note("polycube: VPOS left off its patch planes ({})", r.n_turn_conflicts ? "it has turn conflicts"
+                                                                              : "the snap would invert tets or miss the prescriptions");
   if (opt.deformed_angles || cube)
     cli::note("polycube: target angles (DIHA): {}", r.deformed_angles ? "those of the deformed start (VPOS)"
                                                                       : "the source's (no deformation made VPOS)");

@@ -16,6 +16,7 @@
 
 #include <Eigen/Geometry>
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <array>
@@ -1088,6 +1089,9 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
   Positions start = sp.shape_positions();
   if (count_not_positive(start, field.tets) > 0) start = *field.positions;
   report.deformation_gap = patch_plane_gap(s, P, start);
+  report.start_snapped = false;  // this pass's (an earlier one may have snapped)
+  report.snap_move = report.snap_violation_before = report.snap_violation_after = 0;
+  report.snap_inverted = report.snap_repair_moved = 0;
   if (options.deformation_iterations > 0) {
     auto d = detail::polycube_deformation(*field.positions, start, field.tets, field.face_labels, field.edge_sums,
                                           options.deformation_iterations);
@@ -1099,9 +1103,6 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
       // A turn conflict would stay one on the planes (its faces folded onto each other), and the
       // repair cannot mend that with the boundary held: no snap then (absorb_turn_conflicts
       // goes on from the unsnapped start).
-      report.start_snapped = false;
-      report.snap_move = report.snap_violation_before = report.snap_violation_after = 0;
-      report.snap_inverted = report.snap_repair_moved = 0;
       if (options.snap_start && detail::turn_conflicts(angles::dihedral_angles(start, field.tets), topo, field.edge_sums) == 0) {
         const auto snap = detail::snap_to_patch_planes(field.tets, topo, s.F, P.of_face, P.label, field.edge_sums, start);
         report.start_snapped = snap.kept;
@@ -1123,7 +1124,6 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
     report.deformed_angles = true;
   }
 }
-
 
 // One set-up with these options (prepare_polycube without the cube fallback).
 PolycubeReport prepare_once(format::AngleField& field, const std::vector<format::FaceLabel>& given,
@@ -1214,9 +1214,7 @@ std::string polycube_defects(const PolycubeReport& r) {
   if (r.n_height_conflicts) parts.push_back(fmt::format("{} height conflicts", r.n_height_conflicts));
   if (r.n_turn_conflicts) parts.push_back(fmt::format("{} turn conflicts", r.n_turn_conflicts));
   if (r.n_unresolved) parts.push_back(fmt::format("{} unresolved faces", r.n_unresolved));
-  std::string out;
-  for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
-  return out;
+  return fmt::format("{}", fmt::join(parts, ", "));
 }
 
 } // namespace
