@@ -755,6 +755,10 @@ TEST_CASE("polycube: the torus of ../shared/data (genus 1) is marked, reconstruc
 }
 
 TEST_CASE("polycube cube labels: hand_cgal of ../shared/data (TetGen), whose nearest-axis labels never converged, becomes a cube") {
+  if (test::size_limited_suite()) {  // 84 s under the sanitizers; knight_libigl's fallback tests run the same path
+    MESSAGE("skipped in the size-limited suite (DIHEDRA_TEST_MAX_TETS)");
+    return;
+  }
   const auto path = shared_file("surface/hand_cgal.off");
   if (!path) return;
   const TetMesh mesh = angles::tetrahedralize(format::read_surface(*path));

@@ -110,6 +110,10 @@ SnapOutcome snap_to_patch_planes(const TetIndices& T, const angles::Topology& to
   if (!extend_harmonically(topo, held, D)) return out;
   Positions snapped = V + D;
   out.n_inverted = angles::tet_quality(snapped, T).n_inverted;
+  // The repair is local: a snap that inverts more than a few tets in a hundred is not a small
+  // correction of a near-polycube (measured on the surfaces of ../shared/data: 0 to 5 of up to
+  // 43k), and mending it with the boundary held would be long and fail.
+  if (out.n_inverted > 10 + T.rows() / 100) return out;
   flatten::RepairSettings settings;
   settings.fixed = &held;  // the boundary stays on its planes
   const auto repair = flatten::repair_tangles(T, topo, V, snapped, settings);

@@ -24,7 +24,8 @@ struct SnapOutcome {
 /// several patches takes each one's coordinate; the mean where two share an axis); the boundary
 /// moves carried into the interior by the harmonic extension of the tet edge graph (CHOLMOD);
 /// the tets that still invert mended with the boundary held (flatten::repair_tangles, towards
-/// V's shapes). Kept when no tet is inverted and the edge sums are closer to `sums` than V's:
+/// V's shapes; not tried when the snap inverts more than 10 + 1% of the tets). Kept when no tet
+/// is inverted and the edge sums are closer to `sums` than V's:
 /// then V is a polycube whose angles meet every prescription, up to rounding.
 /// `F`: boundary triangles of T; `patch_of_face`, `patch_label` (0..5): their patches.
 SnapOutcome snap_to_patch_planes(const TetIndices& T, const angles::Topology& topo, const TriIndices& F,
