@@ -1137,30 +1137,22 @@ TEST_CASE("polycube set-up: no interior edge is left with both ends on one patch
 #endif
 
 namespace {
-// The boundary of a labelled field as snap_to_patch_planes takes it: one patch per label.
-struct LabelledBoundary {
-  TriIndices F;
-  std::vector<int> patch_of_face, patch_label{0, 1, 2, 3, 4, 5};
-};
-LabelledBoundary labelled_boundary(const format::AngleField& field) {
-  LabelledBoundary b;
-  b.F.resize(static_cast<Eigen::Index>(field.face_labels.size()), 3);
-  for (std::size_t f = 0; f < field.face_labels.size(); ++f) {
-    const auto& l = field.face_labels[f];
-    b.F.row(static_cast<Eigen::Index>(f)) << l.a, l.b, l.c;
-    b.patch_of_face.push_back(l.label);
-  }
-  return b;
+// The boundary of a labelled field as snap_to_patch_planes takes it, one patch per label: per
+// vertex the labels of its boundary triangles, each once (`only`: every triangle that label).
+std::vector<std::vector<int>> patches_of_vertex(const format::AngleField& field, int only = -1) {
+  std::vector<std::set<int>> sets(field.n_vertices);
+  for (const auto& l : field.face_labels)
+    for (const int v : {l.a, l.b, l.c}) sets[static_cast<std::size_t>(v)].insert(only >= 0 ? only : l.label);
+  std::vector<std::vector<int>> out;
+  for (const auto& set : sets) out.emplace_back(set.begin(), set.end());
+  return out;
 }
+const std::vector<int> kPatchLabels{0, 1, 2, 3, 4, 5};
 
 // Largest |edge sum - prescribed| of V's angles over the field's prescriptions.
 double largest_sum_violation(const format::AngleField& field, const Positions& V) {
   const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
-  const DihedralAngles A = angles::dihedral_angles(V, field.tets);
-  double worst = 0;
-  for (const auto& e : field.edge_sums)
-    worst = std::max(worst, std::abs(angles::wheel_angle_sum(A, topo, topo.find_edge(e.a, e.b)) - e.value));
-  return worst;
+  return apps::detail::largest_sum_violation(V, field.tets, topo, field.edge_sums);
 }
 } // namespace
 
@@ -1170,10 +1162,9 @@ TEST_CASE("polycube snap: a deformed ball's patches go onto their planes, every 
                                                     field.edge_sums, 100);
   REQUIRE(d.n_inverted == 0);
   const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
-  const auto b = labelled_boundary(field);
   Positions V = d.V;
   const double before = largest_sum_violation(field, V);
-  const auto snap = apps::detail::snap_to_patch_planes(field.tets, topo, b.F, b.patch_of_face, b.patch_label, field.edge_sums, V);
+  const auto snap = apps::detail::snap_to_patch_planes(field.tets, topo, patches_of_vertex(field), kPatchLabels, field.edge_sums, V);
   INFO("boundary moved " << snap.move << " of the diagonal, " << snap.n_inverted << " inverted by the snap, edge sums off by "
                          << before << " -> " << snap.violation_after);
   CHECK(before > 1e-5);  // the deformation alone leaves the patches off their planes (1.2e-4 rad)
@@ -1194,10 +1185,9 @@ TEST_CASE("polycube snap: a deformed ball's patches go onto their planes, every 
 TEST_CASE("polycube snap: planes that would flatten the mesh are not kept, and V is left as it was") {
   const format::AngleField field = labelled_ball(4);
   const auto topo = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
-  auto b = labelled_boundary(field);
-  std::fill(b.patch_of_face.begin(), b.patch_of_face.end(), 4);  // the whole boundary one +Z patch: one plane
+  const auto one_plane = patches_of_vertex(field, 4);  // the whole boundary one +Z patch
   Positions V = *field.positions;
-  const auto snap = apps::detail::snap_to_patch_planes(field.tets, topo, b.F, b.patch_of_face, b.patch_label, field.edge_sums, V);
+  const auto snap = apps::detail::snap_to_patch_planes(field.tets, topo, one_plane, kPatchLabels, field.edge_sums, V);
   CHECK_FALSE(snap.kept);
   CHECK(snap.n_inverted > 0);
   CHECK(V == *field.positions);

@@ -856,9 +856,14 @@ double concave_turning(const Surface& s, const std::vector<Eigen::Vector3d>& uni
   return total;
 }
 
-// Cube labels need one closed surface of genus 0, the sphere's topology (as build_topology
-// counts it: one boundary component, boundary Euler characteristic 2).
+// One closed boundary surface of genus 0, the sphere's topology (as build_topology counts it:
+// one boundary component, boundary Euler characteristic 2): what cube labels need.
+bool sphere_boundary(const angles::TopologyReport& topology) {
+  return topology.n_boundary_components == 1 && topology.boundary_euler == 2;
+}
+
 void require_sphere_topology(const angles::TopologyReport& topology) {
+  if (sphere_boundary(topology)) return;
   if (topology.n_boundary_components > 1)
     throw InvalidInput("polycube: cube labels need a connected boundary (this one has several components)");
   if (topology.boundary_euler != 2)
@@ -1099,25 +1104,31 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
     report.deformation_inverted = d.n_inverted;
     if (d.iterations > 0 && d.n_inverted == 0) {
       start = std::move(d.V);
-      report.deformation_gap = patch_plane_gap(s, P, start);  // the deformation's own (0 after a snap)
-      // A turn conflict would stay one on the planes (its faces folded onto each other), and the
-      // repair cannot mend that with the boundary held: no snap then (absorb_turn_conflicts
-      // goes on from the unsnapped start).
-      if (options.snap_start && detail::turn_conflicts(angles::dihedral_angles(start, field.tets), topo, field.edge_sums) == 0) {
-        const auto snap = detail::snap_to_patch_planes(field.tets, topo, s.F, P.of_face, P.label, field.edge_sums, start);
-        report.start_snapped = snap.kept;
-        report.snap_move = snap.move;
-        report.snap_inverted = snap.n_inverted;
-        report.snap_repair_moved = snap.n_repair_moved;
-        report.snap_violation_before = snap.violation_before;
-        report.snap_violation_after = snap.violation_after;
-      }
+      report.deformation_gap = patch_plane_gap(s, P, start);  // the deformation's own, before the snap
     }
   }
-  const bool deformed = report.free_deformation_iterations > 0 || (report.deformation_iterations > 0 && report.deformation_inverted == 0);
+  const bool labelled = report.deformation_iterations > 0 && report.deformation_inverted == 0;
+  const bool deformed = report.free_deformation_iterations > 0 || labelled;
   field.positions = std::move(start);
   DihedralAngles start_angles = angles::dihedral_angles(*field.positions, field.tets);
   report.n_turn_conflicts = detail::turn_conflicts(start_angles, topo, field.edge_sums);
+  // A turn conflict would stay one on the planes (its faces folded onto each other), and the
+  // repair cannot mend that with the boundary held: no snap then (absorb_turn_conflicts goes on
+  // from the unsnapped start).
+  if (options.snap_start && labelled && report.n_turn_conflicts == 0) {
+    const auto snap = detail::snap_to_patch_planes(field.tets, topo, vertex_patches(s, P), P.label, field.edge_sums,
+                                                   *field.positions);
+    report.start_snapped = snap.kept;
+    report.snap_move = snap.move;
+    report.snap_inverted = snap.n_inverted;
+    report.snap_repair_moved = snap.n_repair_moved;
+    report.snap_violation_before = snap.violation_before;
+    report.snap_violation_after = snap.violation_after;
+    if (snap.kept) {
+      start_angles = angles::dihedral_angles(*field.positions, field.tets);
+      report.n_turn_conflicts = detail::turn_conflicts(start_angles, topo, field.edge_sums);
+    }
+  }
   if (options.deformed_angles && deformed) {
     field.angles = std::move(start_angles);
     if (options.bound_below_source) field.theta_bound = report.theta_bound = std::min(bound, 0.5 * field.angles.minCoeff());
@@ -1125,9 +1136,10 @@ void finish_field(format::AngleField& field, const Splitter& sp, const SplitMesh
   }
 }
 
-// One set-up with these options (prepare_polycube without the cube fallback).
+// One set-up with these options (prepare_polycube without the cube fallback); source_topology
+// is that of field.tets.
 PolycubeReport prepare_once(format::AngleField& field, const std::vector<format::FaceLabel>& given,
-                            const PolycubeOptions& options) {
+                            const PolycubeOptions& options, const angles::Topology& source_topology) {
   PolycubeReport report;
   const int n_vertices = static_cast<int>(field.n_vertices);
   Surface s = build_surface(field.tets, n_vertices);
@@ -1137,7 +1149,6 @@ PolycubeReport prepare_once(format::AngleField& field, const std::vector<format:
   const auto& source = !given.empty() ? given : field.face_labels;
   report.label_source = !given.empty() ? "file" : (!field.face_labels.empty() ? "field" : "automatic");
   Positions geometry = *field.positions;  // where the labels and the convexity are read
-  const angles::Topology source_topology = angles::build_topology(field.tets, n_vertices);
   if (!source.empty()) {
     std::map<Key3, int> index;
     for (int f = 0; f < nf; ++f) index[key3(s.F(f, 0), s.F(f, 1), s.F(f, 2))] = f;
@@ -1224,11 +1235,11 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   if (!field.positions) throw InvalidInput("polycube: the field has no source positions (run mesh2angles on the surface or mesh)");
   const bool automatic = given.empty() && field.face_labels.empty() && !options.cube_labels &&
                          options.free_deformation_iterations == 0;
-  if (!options.cube_fallback || !automatic) return prepare_once(field, given, options);
-  const angles::TopologyReport topology = angles::build_topology(field.tets, static_cast<int>(field.n_vertices)).report;
-  const bool sphere = topology.n_boundary_components == 1 && topology.boundary_euler == 2;
+  const angles::Topology topology = angles::build_topology(field.tets, static_cast<int>(field.n_vertices));
+  if (!options.cube_fallback || !automatic) return prepare_once(field, given, options, topology);
+  const bool sphere = sphere_boundary(topology.report);
   const format::AngleField source = sphere ? field : format::AngleField{};
-  PolycubeReport first = prepare_once(field, given, options);
+  PolycubeReport first = prepare_once(field, given, options, topology);
   const std::string defects = polycube_defects(first);
   if (!sphere || defects.empty()) return first;
   // The nearest axes of an organic surface rarely make a polycube (turn conflicts on all 12
@@ -1240,7 +1251,7 @@ PolycubeReport prepare_polycube(format::AngleField& field, const std::vector<for
   cube.deformation_iterations = std::max(options.deformation_iterations, kFallbackDeformationSteps);
   cube.deformed_angles = true;
   cube.absorb_turn_conflicts = true;
-  PolycubeReport report = prepare_once(field, given, cube);
+  PolycubeReport report = prepare_once(field, given, cube, topology);  // the same tets
   report.cube_fallback_reason = "the nearest-axis labels had " + defects;
   return report;
 }

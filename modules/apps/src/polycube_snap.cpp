@@ -19,19 +19,12 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 
 // The boundary vertices' moves onto their patches' planes (rows of other vertices 0), and which
 // vertices are held (on the boundary, or on no edge: the extension has nothing to say there).
-Eigen::MatrixXd plane_moves(const Positions& V, const TriIndices& F, const std::vector<int>& patch_of_face,
+Eigen::MatrixXd plane_moves(const Positions& V, const std::vector<std::vector<int>>& patches_of,
                             const std::vector<int>& patch_label, const angles::Topology& topo, std::vector<char>& held) {
   const std::size_t n_patches = patch_label.size();
   const Eigen::Index nv = V.rows();
   // Each patch's height: the mean of its vertices' coordinate along its axis (a vertex once).
-  std::vector<std::vector<int>> patches_of(static_cast<std::size_t>(nv));
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) patches_of[F(f, k)].push_back(patch_of_face[f]);
   std::vector<double> height(n_patches, 0.0), count(n_patches, 0.0);
-  for (auto& ps : patches_of) {
-    std::sort(ps.begin(), ps.end());
-    ps.erase(std::unique(ps.begin(), ps.end()), ps.end());
-  }
   for (Eigen::Index v = 0; v < nv; ++v)
     for (const int p : patches_of[v]) {
       height[p] += V(v, axis_of(patch_label[p]));
@@ -87,6 +80,8 @@ bool extend_harmonically(const angles::Topology& topo, const std::vector<char>& 
   return true;
 }
 
+} // namespace
+
 double largest_sum_violation(const Positions& V, const TetIndices& T, const angles::Topology& topo,
                              const std::vector<format::EdgeSum>& sums) {
   const DihedralAngles A = angles::dihedral_angles(V, T);
@@ -97,14 +92,13 @@ double largest_sum_violation(const Positions& V, const TetIndices& T, const angl
   }
   return worst;
 }
-} // namespace
 
-SnapOutcome snap_to_patch_planes(const TetIndices& T, const angles::Topology& topo, const TriIndices& F,
-                                 const std::vector<int>& patch_of_face, const std::vector<int>& patch_label,
+SnapOutcome snap_to_patch_planes(const TetIndices& T, const angles::Topology& topo,
+                                 const std::vector<std::vector<int>>& patches_of_vertex, const std::vector<int>& patch_label,
                                  const std::vector<format::EdgeSum>& sums, Positions& V) {
   SnapOutcome out;
   std::vector<char> held;
-  Eigen::MatrixXd D = plane_moves(V, F, patch_of_face, patch_label, topo, held);
+  Eigen::MatrixXd D = plane_moves(V, patches_of_vertex, patch_label, topo, held);
   const double diagonal = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
   out.move = diagonal > 0 ? D.rowwise().norm().maxCoeff() / diagonal : 0;
   if (!extend_harmonically(topo, held, D)) return out;

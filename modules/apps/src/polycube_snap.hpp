@@ -27,9 +27,14 @@ struct SnapOutcome {
 /// V's shapes; not tried when the snap inverts more than 10 + 1% of the tets). Kept when no tet
 /// is inverted and the edge sums are closer to `sums` than V's:
 /// then V is a polycube whose angles meet every prescription, up to rounding.
-/// `F`: boundary triangles of T; `patch_of_face`, `patch_label` (0..5): their patches.
-SnapOutcome snap_to_patch_planes(const TetIndices& T, const angles::Topology& topo, const TriIndices& F,
-                                 const std::vector<int>& patch_of_face, const std::vector<int>& patch_label,
+/// `patches_of_vertex`: per vertex of V, the patches of the boundary triangles around it, each
+/// once (polycube.cpp: vertex_patches; empty off the boundary); `patch_label` (0..5): per patch.
+SnapOutcome snap_to_patch_planes(const TetIndices& T, const angles::Topology& topo,
+                                 const std::vector<std::vector<int>>& patches_of_vertex, const std::vector<int>& patch_label,
                                  const std::vector<format::EdgeSum>& sums, Positions& V);
+
+/// Largest |sum of V's angles around the edge - prescribed| over `sums` (SnapOutcome's violations).
+double largest_sum_violation(const Positions& V, const TetIndices& T, const angles::Topology& topo,
+                             const std::vector<format::EdgeSum>& sums);
 
 } // namespace dihedra::apps::detail
