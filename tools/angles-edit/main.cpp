@@ -220,6 +220,7 @@ int main(int argc, char** argv) {
   });
   std::string labels_path, write_labels_path;
   dihedra::apps::PolycubeOptions pc;
+  bool no_cube_fallback = false, no_snap_start = false;  // a bool target: CLI11 refuses --flag=x cleanly
   auto* polycube = app.add_subcommand("polycube", "polycube map set-up (Sec. 5.1): axis labels, edge splits, flat/convex/concave boundary edge sums, theta_b");
   add_io(polycube, io);
   polycube->add_option("--labels", labels_path, "label side file (formats/POLYCUBE_LABELS.md) [the field's PLAB, else automatic]");
@@ -251,11 +252,11 @@ int main(int argc, char** argv) {
                      "automatic labels: a cube's six patches instead of the nearest axes (the surface mapped conformally onto "
                      "the sphere, each triangle labelled by the cube face in whose cone it lies there): the coarsest polycube, "
                      "valid for any genus-0 surface, where the nearest-axis labels have turn conflicts");
-  polycube->add_flag("--no-cube-fallback", [&](std::int64_t) { pc.cube_fallback = false; },
+  polycube->add_flag("--no-cube-fallback", no_cube_fallback,
                      "automatic labels on a genus-0 boundary: keep the nearest axes even when they leave invalid patches, "
                      "height conflicts or turn conflicts (by default the set-up is then made again with --cube-labels "
                      "--deformation-steps 300 --deformed-angles --absorb-turn-conflicts)");
-  polycube->add_flag("--no-snap-start", [&](std::int64_t) { pc.snap_start = false; },
+  polycube->add_flag("--no-snap-start", no_snap_start,
                      "with a deformation: keep VPOS as the deformation left it instead of putting its patches on their "
                      "planes (the interior moved along, inverted tets mended; kept only when nothing inverts and the "
                      "prescriptions come closer)");
@@ -281,6 +282,8 @@ int main(int argc, char** argv) {
                     "(no inverted tet, but not injective)", r.n_wound_edges);
       });
     if (*interpolate) return ::interpolate(interp, io.out, argc, argv);
+    pc.cube_fallback = !no_cube_fallback;
+    pc.snap_start = !no_snap_start;
     if (*polycube) return ::polycube(io, labels_path, write_labels_path, stats_path, pc, argc, argv);
     if (*prescribe) {
       const auto u = unit == "deg" ? format::AngleUnit::degrees : format::AngleUnit::radians;

@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   cli::set_program("angles-flatten");
   fl::Options opt;
   std::string in = "-", out = "-", log_path, stats_path;
-  bool best_effort = false, no_immersion = false;
+  bool best_effort = false, no_immersion = false, no_relax = false, no_pin = false;
   CLI::App app{"angles-flatten: the nearest angle field (Eq. 5) that a tet mesh immersed in R^3 can realize"};
   app.add_option("input", in, "angle field (.daf); '-' reads stdin")->capture_default_str();
   app.add_option("-o,--output", out, "flattened field; '-' writes stdout")->capture_default_str();
@@ -78,10 +78,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-iter", opt.max_iterations, "iterations per phase [lbfgs 2000; gn: 100 in phase 1 (up to 1000 while a step still lowers f by 0.01%), 10 in later phases]")->check(CLI::PositiveNumber);
   app.add_option("--lbfgs-memory", opt.lbfgs_memory, "L-BFGS memory")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_flag("--no-immersion", no_immersion, "without a usable VPOS, do not look for an immersion by reconstruction (lengths space / lbfgs instead)");
-  app.add_flag("--no-relax", [&](std::int64_t) { opt.relax_bounds = false; },
+  app.add_flag("--no-relax", no_relax,
                "never lower theta_b for the tets whose prescriptions leave no room for it (by default a phase that stalls on "
                "bound rows halves those tets' bound, down to theta_b/64, then 0)");
-  app.add_flag("--no-pin", [&](std::int64_t) { opt.pin_fixed_vertices = false; },
+  app.add_flag("--no-pin", no_pin,
                "in positions space, let the fixed vertices (FIXV) move like the others (by default they stay where the start "
                "has them, and the corners and boundary edge sums they fix drop out)");
   app.add_option("--time-limit", opt.max_seconds, "stop after this many seconds of wall-clock time, unconverged (0: no limit); "
@@ -93,6 +93,8 @@ int main(int argc, char** argv) {
     auto field = dihedra::format::read_angle_field(in);
     if (max_angle_deg >= 0) opt.max_angle = max_angle_deg * std::numbers::pi / 180;
     opt.on_progress = progress_printer();
+    opt.relax_bounds = !no_relax;
+    opt.pin_fixed_vertices = !no_pin;
     if (!no_immersion) opt.immersion = dihedra::reconstruct::positions_for_flattening;  // Sec. 4 as the hook
     const fl::Report rep = cli::on_input(in, [&] { return fl::flatten(field, opt); });
     for (const auto& n : rep.notes) cli::note("{}", n);
