@@ -32,7 +32,8 @@
 //   --target: per mesh, the cheapest of the codings (default: place) at the bits (default 2 3 4 6 8)
 //             whose fitted vertex error (and, second, also rms angle error) is no larger than the
 //             paper's 2 bits' and that inverts no tet; the last line counts the meshes where that
-//             takes at most 24 bits per vertex (issue 8)
+//             takes at most 24 bits per vertex (issue 8), in all and where the paper's 2 bits are a
+//             valid reference (no inverted tet, not exact: see reference_kind)
 //   --max-iter N: iterations per flattening phase (default: the solver's, Gauss-Newton 100)
 //   --timing N: only time encode + decode + flatten + reconstruct of cube_mesh(N, 0.2) at 4 bits
 #include "test_support.hpp"
@@ -304,9 +305,21 @@ void rates(const std::string& name, const TetMesh& mesh, const std::vector<int>&
 /// Printed: the cheapest candidate with no larger fitted vertex error, and the cheapest with no
 /// larger rms dihedral-angle error either, both inverting no tet. The summary counts the meshes
 /// where each takes at most 24 geometry bits per vertex.
+/// Below this fitted vertex error (of the bounding-box diagonal) a decode is exact to rounding.
+constexpr double kExactVertexError = 1e-12;
+
 struct TargetTally {
   int meshes = 0, met_vertex = 0, met_both = 0;
+  int valid = 0, valid_met_vertex = 0, valid_met_both = 0;  ///< of them, where the paper's 2 bits give a valid, lossy mesh
 };
+
+/// What the paper's 2-bit decode is as a reference: "valid" (no inverted tet, a nonzero error),
+/// "exact" (the 2-bit codebook holds every angle: the paper's coding is lossless there and sets
+/// an error of rounding), or "broken" (inverted tets: the error of a mesh that is not one).
+std::string reference_kind(const Row& paper) {
+  if (paper.d.inverted > 0) return "broken";
+  return paper.d.vertex < kExactVertexError ? "exact" : "valid";
+}
 
 struct Cheapest {
   double bpv = std::numeric_limits<double>::infinity();
@@ -334,12 +347,18 @@ void target(const std::string& name, const TetMesh& mesh, const std::vector<int>
         fmt::print("# {} {} {} bits failed: {}\n", name, c, bits, e.what());
       }
     }
+  const std::string kind = reference_kind(paper);
   ++tally.meshes;
   tally.met_vertex += vertex.bpv <= 24;
   tally.met_both += both.bpv <= 24;
-  fmt::print("target {:<26} {:>7} tets | paper 2 bits: {:.2f} bpv, vertex {:.2e}, rms {:.2f} deg, inverted {}{} | at that vertex "
+  if (kind == "valid") {
+    ++tally.valid;
+    tally.valid_met_vertex += vertex.bpv <= 24;
+    tally.valid_met_both += both.bpv <= 24;
+  }
+  fmt::print("target {:<26} {:>7} tets | paper 2 bits ({} reference): {:.2f} bpv, vertex {:.2e}, rms {:.2f} deg, inverted {}{} | at that vertex "
              "error: {} ({}) | and rms: {} ({})\n",
-             name, mesh.T.rows(), paper.geometry_bpv, paper.d.vertex, paper.d.rms_deg, paper.d.inverted, paper.converged ? "" : " (not converged)",
+             name, mesh.T.rows(), kind, paper.geometry_bpv, paper.d.vertex, paper.d.rms_deg, paper.d.inverted, paper.converged ? "" : " (not converged)",
              vertex.what, vertex.bpv <= 24 ? "met" : "NOT met", both.what, both.bpv <= 24 ? "met" : "NOT met");
   std::fflush(stdout);
 }
@@ -443,6 +462,7 @@ int main(int argc, char** argv) {
   for (const auto& [p, mesh] : meshes) run_one(std::filesystem::path(p).filename().string(), mesh);
   if (target_mode)
     fmt::print("target: {} of {} meshes take at most 24 geometry bits per vertex at the vertex error of the paper's 2 bits, "
-               "{} at its vertex error and its rms dihedral-angle error\n", tally.met_vertex, tally.meshes, tally.met_both);
+               "{} at its vertex error and its rms dihedral-angle error; of the {} where it gives a valid, lossy mesh: {} and {}\n",
+               tally.met_vertex, tally.meshes, tally.met_both, tally.valid, tally.valid_met_vertex, tally.valid_met_both);
   return 0;
 }
