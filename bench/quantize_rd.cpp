@@ -305,13 +305,13 @@ void rates(const std::string& name, const TetMesh& mesh, const std::vector<int>&
 /// Printed: the cheapest candidate with no larger fitted vertex error, and the cheapest with no
 /// larger rms dihedral-angle error either, both inverting no tet. The summary counts the meshes
 /// where each takes at most 24 geometry bits per vertex.
-/// Below this fitted vertex error (of the bounding-box diagonal) a decode is exact to rounding.
-constexpr double kExactVertexError = 1e-12;
-
 struct TargetTally {
   int meshes = 0, met_vertex = 0, met_both = 0;
   int valid = 0, valid_met_vertex = 0, valid_met_both = 0;  ///< of them, where the paper's 2 bits give a valid, lossy mesh
 };
+
+/// Below this fitted vertex error (of the bounding-box diagonal) a decode is exact to rounding.
+constexpr double kExactVertexError = 1e-12;
 
 /// What the paper's 2-bit decode is as a reference: "valid" (no inverted tet, a nonzero error),
 /// "exact" (the 2-bit codebook holds every angle: the paper's coding is lossless there and sets
