@@ -305,9 +305,18 @@ void rates(const std::string& name, const TetMesh& mesh, const std::vector<int>&
 /// Printed: the cheapest candidate with no larger fitted vertex error, and the cheapest with no
 /// larger rms dihedral-angle error either, both inverting no tet. The summary counts the meshes
 /// where each takes at most 24 geometry bits per vertex.
-struct TargetTally {
+constexpr double kTargetBitsPerVertex = 24;  ///< issue 8: "at most 24 geometry bits per vertex"
+
+struct TargetCount {
   int meshes = 0, met_vertex = 0, met_both = 0;
-  int valid = 0, valid_met_vertex = 0, valid_met_both = 0;  ///< of them, where the paper's 2 bits give a valid, lossy mesh
+  void add(bool vertex, bool both) {
+    ++meshes;
+    met_vertex += vertex;
+    met_both += both;
+  }
+};
+struct TargetTally {
+  TargetCount all, valid;  ///< valid: the meshes where the paper's 2 bits give a valid, lossy mesh
 };
 
 /// Below this fitted vertex error (of the bounding-box diagonal) a decode is exact to rounding.
@@ -348,18 +357,13 @@ void target(const std::string& name, const TetMesh& mesh, const std::vector<int>
       }
     }
   const std::string kind = reference_kind(paper);
-  ++tally.meshes;
-  tally.met_vertex += vertex.bpv <= 24;
-  tally.met_both += both.bpv <= 24;
-  if (kind == "valid") {
-    ++tally.valid;
-    tally.valid_met_vertex += vertex.bpv <= 24;
-    tally.valid_met_both += both.bpv <= 24;
-  }
+  const bool met_vertex = vertex.bpv <= kTargetBitsPerVertex, met_both = both.bpv <= kTargetBitsPerVertex;
+  tally.all.add(met_vertex, met_both);
+  if (kind == "valid") tally.valid.add(met_vertex, met_both);
   fmt::print("target {:<26} {:>7} tets | paper 2 bits ({} reference): {:.2f} bpv, vertex {:.2e}, rms {:.2f} deg, inverted {}{} | at that vertex "
              "error: {} ({}) | and rms: {} ({})\n",
              name, mesh.T.rows(), kind, paper.geometry_bpv, paper.d.vertex, paper.d.rms_deg, paper.d.inverted, paper.converged ? "" : " (not converged)",
-             vertex.what, vertex.bpv <= 24 ? "met" : "NOT met", both.what, both.bpv <= 24 ? "met" : "NOT met");
+             vertex.what, met_vertex ? "met" : "NOT met", both.what, met_both ? "met" : "NOT met");
   std::fflush(stdout);
 }
 
@@ -463,6 +467,7 @@ int main(int argc, char** argv) {
   if (target_mode)
     fmt::print("target: {} of {} meshes take at most 24 geometry bits per vertex at the vertex error of the paper's 2 bits, "
                "{} at its vertex error and its rms dihedral-angle error; of the {} where it gives a valid, lossy mesh: {} and {}\n",
-               tally.met_vertex, tally.meshes, tally.met_both, tally.valid, tally.valid_met_vertex, tally.valid_met_both);
+               tally.all.met_vertex, tally.all.meshes, tally.all.met_both, tally.valid.meshes, tally.valid.met_vertex,
+               tally.valid.met_both);
   return 0;
 }
